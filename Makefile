@@ -1,0 +1,127 @@
+# gpmgm: Gaussian Process Motion Graph Models from motion capture.
+# One plain GNU Makefile. `make demo` builds and runs the pipeline on the embedded example;
+# `make test` builds and runs every test tier. See README.md.
+
+CC       ?= cc
+CFLAGS   ?= -g -O2 -Wall -Wextra
+CPPFLAGS ?=
+LDFLAGS  ?=
+LIBS     ?=
+PKG_CONFIG ?= pkg-config
+BUILD    ?= build
+MOCAP_DIR ?= ../shared/mocap
+PEERS_DIR ?= ../shared/peers
+SANITIZE ?=
+V ?= 0
+
+prefix  ?= /usr/local
+PREFIX  ?= $(prefix)
+bindir  ?= $(PREFIX)/bin
+libdir  ?= $(PREFIX)/lib
+includedir ?= $(PREFIX)/include
+mandir  ?= $(PREFIX)/share/man
+DESTDIR ?=
+
+PKGS = openblas lapacke libxml-2.0 zlib liblbfgs
+# Recursively expanded on purpose: evaluated when a recipe runs, i.e. after the deps step.
+PKG_CFLAGS = $(shell $(PKG_CONFIG) --cflags $(PKGS))
+PKG_LIBS   = $(shell $(PKG_CONFIG) --libs $(PKGS)) -lm
+TEST_LIBS  = $(shell $(PKG_CONFIG) --libs cmocka)
+
+STD_FLAGS = -std=c11 -D_POSIX_C_SOURCE=200809L
+DEV_WARN  = -Wshadow -Wstrict-prototypes -Wmissing-prototypes -Wformat=2 -Wno-unused-parameter
+ifneq ($(SANITIZE),)
+SAN_FLAGS = -fsanitize=$(SANITIZE) -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+endif
+ALL_CFLAGS = $(STD_FLAGS) $(CFLAGS) $(DEV_WARN) $(SAN_FLAGS) -MMD -MP
+# -iquote, not -I: our headers must never shadow system ones (glibc has a <features.h>)
+ALL_CPPFLAGS = -iquote src -iquote formats -iquote pipeline -iquote $(BUILD) $(CPPFLAGS)
+
+ifeq ($(V),1)
+Q =
+else
+Q = @
+endif
+
+CORE_SRCS  = $(filter-out src/main.c src/cli.c src/cmd_%.c,$(wildcard src/*.c)) $(wildcard formats/*.c) $(wildcard pipeline/*.c)
+CLI_SRCS   = src/cli.c $(wildcard src/cmd_*.c)
+TEST_SRCS  = $(wildcard tests/test_*.c)
+CORE_OBJS  = $(CORE_SRCS:%.c=$(BUILD)/%.o)
+CLI_OBJS   = $(CLI_SRCS:%.c=$(BUILD)/%.o)
+TEST_BINS  = $(TEST_SRCS:tests/%.c=$(BUILD)/tests/%)
+LIB        = $(BUILD)/libgpmgm.a
+CLI_LIB    = $(BUILD)/libgpmcli.a
+BIN        = $(BUILD)/gpmgm
+DEPS_STAMP = $(BUILD)/.deps-ok
+VERSION_H  = $(BUILD)/version.h
+
+.PHONY: all demo test unit-test cli-test asan bench install uninstall clean deps check-untracked fuzz
+
+all: $(BIN)
+
+deps: $(DEPS_STAMP)
+$(DEPS_STAMP):
+	@mkdir -p $(BUILD)
+	$(Q)sh scripts/deps.sh
+	$(Q)for p in $(PKGS) cmocka; do $(PKG_CONFIG) --exists $$p || { echo "missing pkg-config module $$p (run scripts/deps.sh as root)" >&2; exit 1; }; done
+	@touch $@
+
+# The version and build flags go into a generated header rewritten only when they change.
+GIT_VERSION := $(shell git describe --always --dirty 2>/dev/null || cat VERSION 2>/dev/null || echo unknown)
+$(VERSION_H): FORCE | $(DEPS_STAMP)
+	@mkdir -p $(BUILD)
+	@printf '#define GPM_VERSION "%s"\n#define GPM_BUILD_FLAGS "%s"\n' "$(GIT_VERSION)" "$(CC) $(STD_FLAGS) $(CFLAGS) $(SAN_FLAGS)" > $@.new
+	@if cmp -s $@.new $@; then rm -f $@.new; else mv $@.new $@; fi
+FORCE:
+
+$(BUILD)/%.o: %.c | $(DEPS_STAMP) $(VERSION_H)
+	@mkdir -p $(dir $@)
+	@$(if $(filter 1,$(V)),,echo "  CC      $<")
+	$(Q)$(CC) $(ALL_CPPFLAGS) $(ALL_CFLAGS) $(PKG_CFLAGS) -c $< -o $@
+
+$(LIB): $(CORE_OBJS)
+	$(Q)rm -f $@ && ar rcs $@ $^
+$(CLI_LIB): $(CLI_OBJS)
+	$(Q)rm -f $@ && ar rcs $@ $^
+
+$(BIN): $(BUILD)/src/main.o $(CLI_LIB) $(LIB)
+	@$(if $(filter 1,$(V)),,echo "  LINK    $@")
+	$(Q)$(CC) $(ALL_CFLAGS) $(LDFLAGS) -o $@ $^ $(PKG_LIBS) $(LIBS)
+
+$(BUILD)/tests/%: tests/%.c $(CLI_LIB) $(LIB) | $(DEPS_STAMP)
+	@mkdir -p $(dir $@)
+	@$(if $(filter 1,$(V)),,echo "  TEST    $@")
+	$(Q)$(CC) $(ALL_CPPFLAGS) -iquote tests $(ALL_CFLAGS) $(PKG_CFLAGS) $(LDFLAGS) -o $@ $< $(CLI_LIB) $(LIB) $(PKG_LIBS) $(TEST_LIBS) $(LIBS)
+
+# Tests: unit binaries (cmocka), then CLI tables and golden outputs, one closing count line.
+test: $(BIN) $(TEST_BINS)
+	$(Q)MOCAP_DIR=$(MOCAP_DIR) PEERS_DIR=$(PEERS_DIR) GPMGM=$(BIN) BUILD=$(BUILD) sh tests/run.sh $(TEST_BINS)
+
+asan:
+	$(MAKE) BUILD=build-asan SANITIZE=address,undefined CFLAGS="-g -O1 -Wall -Wextra" test
+
+demo: $(BIN)
+	$(Q)sh examples/demo.sh $(BIN)
+
+bench: $(BIN)
+	$(Q)MOCAP_DIR=$(MOCAP_DIR) PEERS_DIR=$(PEERS_DIR) sh scripts/bench.sh $(BIN)
+
+install: $(BIN) $(LIB)
+	install -d $(DESTDIR)$(bindir) $(DESTDIR)$(libdir) $(DESTDIR)$(includedir)/gpmgm $(DESTDIR)$(libdir)/pkgconfig
+	install -m 755 $(BIN) $(DESTDIR)$(bindir)/gpmgm
+	install -m 644 $(LIB) $(DESTDIR)$(libdir)/libgpmgm.a
+	install -m 644 src/*.h formats/*.h $(DESTDIR)$(includedir)/gpmgm/
+	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@VERSION@|$(GIT_VERSION)|' -e 's|@PKGS@|$(PKGS)|' scripts/gpmgm.pc.in > $(DESTDIR)$(libdir)/pkgconfig/gpmgm.pc
+
+uninstall:
+	rm -f $(DESTDIR)$(bindir)/gpmgm $(DESTDIR)$(libdir)/libgpmgm.a $(DESTDIR)$(libdir)/pkgconfig/gpmgm.pc
+	rm -rf $(DESTDIR)$(includedir)/gpmgm
+
+check-untracked:
+	@u=$$(git status --porcelain --untracked-files=all | grep '^??' || true); \
+	if [ -n "$$u" ]; then echo "untracked files left by the build or tests:"; echo "$$u"; exit 1; fi
+
+clean:
+	rm -rf build build-asan build-fuzz
+
+-include $(wildcard $(BUILD)/src/*.d $(BUILD)/formats/*.d $(BUILD)/pipeline/*.d $(BUILD)/tests/*.d)

@@ -1,0 +1,118 @@
+#include "cli.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "strbuf.h"
+
+void openblas_set_num_threads(int num_threads); /* from OpenBLAS; avoids including cblas.h here */
+
+void gpm_common_opts_init(gpm_common_opts_t *o)
+{
+    o->out = NULL;
+    o->verbosity = 1;
+    o->threads = 1;
+    o->seed = 1;
+    o->no_provenance = 0;
+}
+
+int gpm_cli_parse_long(const char *s, long lo, long hi, long *out)
+{
+    char *end;
+    errno = 0;
+    long v = strtol(s, &end, 10);
+    if (!*s || *end || errno == ERANGE || v < lo || v > hi) return -1;
+    *out = v;
+    return 0;
+}
+
+int gpm_cli_parse_double(const char *s, double *out)
+{
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (!*s || *end || !isfinite(v)) return -1;
+    *out = v;
+    return 0;
+}
+
+int gpm_cli_common_opt(const char *cmd, int c, const char *arg, gpm_common_opts_t *o)
+{
+    long v;
+    switch (c) {
+    case 'o': o->out = arg; return 1;
+    case 'v': o->verbosity++; return 1;
+    case 'q': o->verbosity = 0; return 1;
+    case 1001:
+        if (gpm_cli_parse_long(arg, 1, 256, &v) < 0) {
+            gpm_cli_usage(cmd, "--threads expects an integer in [1, 256], found '%s'", arg);
+            return -1;
+        }
+        o->threads = (int)v;
+        return 1;
+    case 1002:
+        if (gpm_cli_parse_long(arg, 0, 2147483647L, &v) < 0) {
+            gpm_cli_usage(cmd, "--seed expects a non-negative integer, found '%s'", arg);
+            return -1;
+        }
+        o->seed = (unsigned long)v;
+        return 1;
+    case 1003: o->no_provenance = 1; return 1;
+    default: return 0;
+    }
+}
+
+void gpm_cli_apply(const gpm_common_opts_t *o)
+{
+    gpm_log_set_level(o->verbosity <= 0 ? GPM_LOG_ERROR : o->verbosity == 1 ? GPM_LOG_INFO : GPM_LOG_DEBUG);
+    openblas_set_num_threads(o->threads);
+}
+
+void gpm_cli_error(const char *cmd, const char *fmt, ...)
+{
+    va_list ap;
+    fflush(stdout);
+    fprintf(stderr, "gpmgm %s: ", cmd);
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fputc('\n', stderr);
+}
+
+int gpm_cli_fail(const char *cmd, int status)
+{
+    const char *msg = gpm_last_error();
+    gpm_cli_error(cmd, "%s", *msg ? msg : "failed");
+    return status == GPM_EUSAGE ? GPM_EXIT_USAGE : GPM_EXIT_DATA;
+}
+
+int gpm_cli_usage(const char *cmd, const char *fmt, ...)
+{
+    va_list ap;
+    fflush(stdout);
+    fprintf(stderr, "gpmgm %s: ", cmd);
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fprintf(stderr, "\n(see 'gpmgm help %s')\n", cmd);
+    return GPM_EXIT_USAGE;
+}
+
+static char command_line[4096];
+
+void gpm_cli_set_command_line(int argc, char **argv)
+{
+    size_t o = 0;
+    command_line[0] = '\0';
+    for (int i = 0; i < argc && o + 2 < sizeof command_line; i++) {
+        int n = snprintf(command_line + o, sizeof command_line - o, "%s%s", i ? " " : "", argv[i]);
+        if (n < 0) break;
+        o += (size_t)n;
+    }
+    if (o >= sizeof command_line) command_line[sizeof command_line - 1] = '\0';
+}
+
+const char *gpm_cli_command_line(void) { return command_line; }

@@ -1,0 +1,72 @@
+/* cli.h: what every subcommand shares: the command table entry, error reporting in the
+ * `gpmgm CMD: message` form with exit codes make understands, and the common options. */
+#ifndef GPM_CLI_H
+#define GPM_CLI_H
+
+#include <getopt.h>
+#include <stdio.h>
+#include "util.h"
+
+/* Exit codes: 0 ok, 1 data or runtime error, 2 usage error. */
+enum { GPM_EXIT_OK = 0, GPM_EXIT_DATA = 1, GPM_EXIT_USAGE = 2 };
+
+typedef int (*gpm_cmd_f)(int argc, char **argv);
+
+typedef struct {
+    const char *name;
+    gpm_cmd_f run;
+    const char *summary;
+    const char *group;
+} gpm_cmd_t;
+
+/* Options every subcommand that writes output accepts, parsed by gpm_cli_common_opt. */
+typedef struct {
+    const char *out;       /* -o FILE */
+    int verbosity;         /* -v raises, -q lowers; default 1 (progress) */
+    int threads;           /* --threads N (BLAS); default 1 for reproducible output */
+    unsigned long seed;    /* --seed N; default 1 */
+    int no_provenance;     /* --no-provenance */
+} gpm_common_opts_t;
+
+#define GPM_COMMON_LONGOPTS \
+    {"output", required_argument, NULL, 'o'}, \
+    {"verbose", no_argument, NULL, 'v'}, \
+    {"quiet", no_argument, NULL, 'q'}, \
+    {"threads", required_argument, NULL, 1001}, \
+    {"seed", required_argument, NULL, 1002}, \
+    {"no-provenance", no_argument, NULL, 1003}, \
+    {"help", no_argument, NULL, 'h'}
+
+#define GPM_COMMON_SHORTOPTS "o:vqh"
+
+#define GPM_COMMON_HELP \
+    "  -o, --output FILE   write the result to FILE (atomically: temp file, then rename)\n" \
+    "  -v, --verbose       more progress on stderr; -q, --quiet: errors only\n" \
+    "      --threads N     BLAS threads [1]; results are byte-identical for a fixed N\n" \
+    "      --seed N        random seed [1]\n" \
+    "      --no-provenance omit the command line and version from output files\n" \
+    "  -h, --help          this help\n"
+
+void gpm_common_opts_init(gpm_common_opts_t *o);
+/* Handle a getopt_long result that is a common option. Returns 1 if handled, 0 if not common,
+ * -1 on a bad value (message printed). */
+int gpm_cli_common_opt(const char *cmd, int c, const char *arg, gpm_common_opts_t *o);
+/* Apply verbosity and the BLAS thread count. */
+void gpm_cli_apply(const gpm_common_opts_t *o);
+
+/* Print "gpmgm CMD: message" to stderr (stdout flushed first). */
+void gpm_cli_error(const char *cmd, const char *fmt, ...) GPM_FORMAT(2, 3);
+/* Report the library's last error and map a gpm status to an exit code. */
+int gpm_cli_fail(const char *cmd, int status);
+/* Usage error: message, a hint to run --help, exit code 2. */
+int gpm_cli_usage(const char *cmd, const char *fmt, ...) GPM_FORMAT(2, 3);
+
+/* Strict integer / double option parsing (whole string, finite, in range). 0 ok, -1 bad. */
+int gpm_cli_parse_long(const char *s, long lo, long hi, long *out);
+int gpm_cli_parse_double(const char *s, double *out);
+
+/* The command line as one string, for provenance (static storage, set by main). */
+const char *gpm_cli_command_line(void);
+void gpm_cli_set_command_line(int argc, char **argv);
+
+#endif

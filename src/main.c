@@ -1,0 +1,77 @@
+/* main.c: the gpmgm command table and dispatcher; nothing else. */
+#include <stdio.h>
+#include <string.h>
+
+#include "cli.h"
+#include "commands.h"
+#include "version.h"
+
+static const gpm_cmd_t commands[] = {
+    {"version", gpm_cmd_version, "print the version, dependency versions and build flags", "Other"},
+};
+#define NCOMMANDS (sizeof commands / sizeof commands[0])
+
+static const char *groups[] = {"Mocap", "Model", "Pipeline", "Other"};
+
+static void usage(FILE *fp)
+{
+    fprintf(fp, "gpmgm %s: Gaussian Process Motion Graph Models from motion capture\n\n", GPM_VERSION);
+    fprintf(fp, "Usage: gpmgm COMMAND [options]\n       gpmgm help COMMAND\n");
+    for (size_t g = 0; g < sizeof groups / sizeof groups[0]; g++) {
+        int shown = 0;
+        for (size_t i = 0; i < NCOMMANDS; i++) {
+            if (strcmp(commands[i].group, groups[g]) != 0) continue;
+            if (!shown++) fprintf(fp, "\n%s:\n", groups[g]);
+            fprintf(fp, "  %-12s %s\n", commands[i].name, commands[i].summary);
+        }
+    }
+    fprintf(fp, "\nExit status: 0 ok, 1 bad data or runtime error, 2 usage error.\n");
+}
+
+static const gpm_cmd_t *find(const char *name)
+{
+    for (size_t i = 0; i < NCOMMANDS; i++)
+        if (strcmp(commands[i].name, name) == 0) return &commands[i];
+    return NULL;
+}
+
+int main(int argc, char **argv)
+{
+    int rc;
+    if (argc < 2) {
+        usage(stderr);
+        return GPM_EXIT_USAGE;
+    }
+    gpm_cli_set_command_line(argc, argv);
+    if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0) {
+        usage(stdout);
+        return GPM_EXIT_OK;
+    }
+    if (strcmp(argv[1], "--version") == 0) argv[1] = "version";
+    if (strcmp(argv[1], "help") == 0) {
+        if (argc < 3) {
+            usage(stdout);
+            return GPM_EXIT_OK;
+        }
+        const gpm_cmd_t *c = find(argv[2]);
+        if (!c) {
+            fprintf(stderr, "gpmgm help: unknown command '%s'\n", argv[2]);
+            return GPM_EXIT_USAGE;
+        }
+        char *hargv[] = {argv[2], "--help", NULL};
+        rc = c->run(2, hargv);
+    } else {
+        const gpm_cmd_t *c = find(argv[1]);
+        if (!c) {
+            fprintf(stderr, "gpmgm: unknown command '%s' (see 'gpmgm --help')\n", argv[1]);
+            return GPM_EXIT_USAGE;
+        }
+        rc = c->run(argc - 1, argv + 1);
+    }
+    /* A failed write to stdout (e.g. a full disk behind a redirect) is an error too. */
+    if (fflush(stdout) != 0 || ferror(stdout) || fclose(stdout) != 0) {
+        fprintf(stderr, "gpmgm %s: error writing standard output\n", argv[1]);
+        if (rc == 0) rc = GPM_EXIT_DATA;
+    }
+    return rc;
+}

@@ -1,0 +1,132 @@
+#include "util.h"
+
+#include <errno.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <time.h>
+
+static _Thread_local char last_error[2048];
+static int log_level = GPM_LOG_INFO;
+static gpm_log_sink_f log_sink;
+static void *log_ctx;
+
+int gpm_error(int code, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(last_error, sizeof last_error, fmt, ap);
+    va_end(ap);
+    return code;
+}
+
+int gpm_error_wrap(int code, const char *fmt, ...)
+{
+    char prefix[512], old[sizeof last_error];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(prefix, sizeof prefix, fmt, ap);
+    va_end(ap);
+    memcpy(old, last_error, sizeof old);
+    snprintf(last_error, sizeof last_error, "%s: %s", prefix, old);
+    return code;
+}
+
+const char *gpm_last_error(void) { return last_error; }
+void gpm_error_clear(void) { last_error[0] = '\0'; }
+
+void gpm_log_set_level(int level) { log_level = level; }
+int gpm_log_get_level(void) { return log_level; }
+void gpm_log_set_sink(gpm_log_sink_f sink, void *ctx)
+{
+    log_sink = sink;
+    log_ctx = ctx;
+}
+
+void gpm_log(int level, const char *fmt, ...)
+{
+    char msg[2048];
+    va_list ap;
+    if (level > log_level) return;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    if (log_sink) {
+        log_sink(level, msg, log_ctx);
+    } else {
+        fflush(stdout);
+        fprintf(stderr, "%s\n", msg);
+    }
+}
+
+static int size_overflows(size_t n, size_t size)
+{
+    return size != 0 && n > SIZE_MAX / size;
+}
+
+void *gpm_malloc(size_t n, size_t size)
+{
+    void *p;
+    if (size_overflows(n, size)) {
+        gpm_error(GPM_ENOMEM, "allocation of %zu x %zu bytes overflows", n, size);
+        return NULL;
+    }
+    p = malloc(n * size ? n * size : 1);
+    if (!p) gpm_error(GPM_ENOMEM, "out of memory allocating %zu bytes", n * size);
+    return p;
+}
+
+void *gpm_calloc(size_t n, size_t size)
+{
+    void *p;
+    if (size_overflows(n, size)) {
+        gpm_error(GPM_ENOMEM, "allocation of %zu x %zu bytes overflows", n, size);
+        return NULL;
+    }
+    p = calloc(n ? n : 1, size ? size : 1);
+    if (!p) gpm_error(GPM_ENOMEM, "out of memory allocating %zu bytes", n * size);
+    return p;
+}
+
+void *gpm_realloc(void *old, size_t n, size_t size)
+{
+    void *p;
+    if (size_overflows(n, size)) {
+        gpm_error(GPM_ENOMEM, "allocation of %zu x %zu bytes overflows", n, size);
+        return NULL;
+    }
+    p = realloc(old, n * size ? n * size : 1);
+    if (!p) gpm_error(GPM_ENOMEM, "out of memory allocating %zu bytes", n * size);
+    return p;
+}
+
+char *gpm_strdup(const char *s)
+{
+    size_t n = strlen(s) + 1;
+    char *d = gpm_malloc(n, 1);
+    if (d) memcpy(d, s, n);
+    return d;
+}
+
+double gpm_wall_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+double gpm_cpu_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+size_t gpm_peak_rss(void)
+{
+    struct rusage ru;
+    if (getrusage(RUSAGE_SELF, &ru) != 0) return 0;
+    return (size_t)ru.ru_maxrss * 1024u; /* Linux reports kilobytes */
+}
