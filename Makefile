@@ -46,7 +46,10 @@ endif
 CORE_SRCS  = $(filter-out src/main.c src/cli.c src/cmd_%.c,$(wildcard src/*.c)) $(wildcard formats/*.c) $(wildcard pipeline/*.c)
 CLI_SRCS   = src/cli.c $(wildcard src/cmd_*.c)
 TEST_SRCS  = $(wildcard tests/test_*.c)
-CORE_OBJS  = $(CORE_SRCS:%.c=$(BUILD)/%.o)
+# Data files of record embedded in the library: formats/NAME.xsd -> symbol gpm_xsd_NAME (- as _).
+XSD_FILES  = $(wildcard formats/*.xsd)
+XSD_OBJS   = $(XSD_FILES:formats/%.xsd=$(BUILD)/gen/%_xsd.o)
+CORE_OBJS  = $(CORE_SRCS:%.c=$(BUILD)/%.o) $(XSD_OBJS)
 CLI_OBJS   = $(CLI_SRCS:%.c=$(BUILD)/%.o)
 TEST_BINS  = $(TEST_SRCS:tests/%.c=$(BUILD)/tests/%)
 LIB        = $(BUILD)/libgpmgm.a
@@ -78,6 +81,13 @@ $(BUILD)/%.o: %.c | $(DEPS_STAMP) $(VERSION_H)
 	@mkdir -p $(dir $@)
 	@$(if $(filter 1,$(V)),,echo "  CC      $<")
 	$(Q)$(CC) $(ALL_CPPFLAGS) $(ALL_CFLAGS) $(PKG_CFLAGS) -c $< -o $@
+
+$(BUILD)/gen/%_xsd.c: formats/%.xsd scripts/embed.sh
+	@mkdir -p $(dir $@)
+	$(Q)sh scripts/embed.sh $< gpm_xsd_$(subst -,_,$*) > $@.new && mv $@.new $@
+
+$(BUILD)/gen/%.o: $(BUILD)/gen/%.c
+	$(Q)$(CC) $(ALL_CFLAGS) -c $< -o $@
 
 $(LIB): $(CORE_OBJS)
 	$(Q)rm -f $@ && ar rcs $@ $^
