@@ -52,6 +52,8 @@ XSD_OBJS   = $(XSD_FILES:formats/%.xsd=$(BUILD)/gen/%_xsd.o)
 CORE_OBJS  = $(CORE_SRCS:%.c=$(BUILD)/%.o) $(XSD_OBJS)
 CLI_OBJS   = $(CLI_SRCS:%.c=$(BUILD)/%.o)
 TEST_BINS  = $(TEST_SRCS:tests/%.c=$(BUILD)/tests/%)
+BENCH_SRCS = $(wildcard tests/bench_*.c)
+BENCH_BINS = $(BENCH_SRCS:tests/%.c=$(BUILD)/tests/%)
 LIB        = $(BUILD)/libgpmgm.a
 CLI_LIB    = $(BUILD)/libgpmcli.a
 BIN        = $(BUILD)/gpmgm
@@ -76,6 +78,7 @@ $(VERSION_H): FORCE | $(DEPS_STAMP)
 	@printf '#define GPM_VERSION "%s"\n#define GPM_BUILD_FLAGS "%s"\n' "$(GIT_VERSION)" "$(CC) $(STD_FLAGS) $(CFLAGS) $(SAN_FLAGS)" > $@.new
 	@if cmp -s $@.new $@; then rm -f $@.new; else mv $@.new $@; fi
 FORCE:
+.PRECIOUS: $(BUILD)/gen/%.c
 
 $(BUILD)/%.o: %.c | $(DEPS_STAMP) $(VERSION_H)
 	@mkdir -p $(dir $@)
@@ -113,8 +116,8 @@ asan:
 demo: $(BIN)
 	$(Q)sh examples/demo.sh $(BIN)
 
-bench: $(BIN)
-	$(Q)MOCAP_DIR=$(MOCAP_DIR) PEERS_DIR=$(PEERS_DIR) sh scripts/bench.sh $(BIN)
+bench: $(BIN) $(BENCH_BINS)
+	$(Q)MOCAP_DIR=$(MOCAP_DIR) PEERS_DIR=$(PEERS_DIR) BUILD=$(BUILD) sh scripts/bench.sh $(BIN)
 
 install: $(BIN) $(LIB)
 	install -d $(DESTDIR)$(bindir) $(DESTDIR)$(libdir) $(DESTDIR)$(includedir)/gpmgm $(DESTDIR)$(libdir)/pkgconfig
@@ -135,3 +138,47 @@ clean:
 	rm -rf build build-asan build-fuzz
 
 -include $(wildcard $(BUILD)/src/*.d $(BUILD)/formats/*.d $(BUILD)/pipeline/*.d $(BUILD)/tests/*.d)
+
+# ---- fuzz (owned by the fuzz helper: tests/fuzz/, scripts/fuzz.sh) ------------------------------
+# `make fuzz FUZZ_SECONDS=N` builds one libFuzzer binary per reader into build-fuzz/fuzz/ (library
+# compiled by clang with -fsanitize=fuzzer-no-link,address,undefined, targets linked with
+# -fsanitize=fuzzer,address,undefined) and runs each for N seconds; `make fuzz-smoke` runs each ~10 s.
+# A target is built only when its reader's source exists. Needs clang + libclang-rt-14-dev
+# (`sh scripts/deps.sh fuzz` installs them).
+FUZZ_BUILD   ?= build-fuzz
+FUZZ_CC      ?= clang
+FUZZ_SECONDS ?= 60
+FUZZ_CFLAGS  ?= -g -O1 -Wall -Wextra
+FUZZ_SAN      = fuzzer-no-link,address,undefined
+FUZZ_SRC_bvh    = formats/bvh.c
+FUZZ_SRC_asf    = formats/asf.c
+FUZZ_SRC_amc    = formats/amc.c
+FUZZ_SRC_model  = formats/model.c
+FUZZ_SRC_matrix = formats/matrix_text.c
+FUZZ_NAMES    = bvh asf amc model matrix
+FUZZ_BINS     = $(foreach n,$(FUZZ_NAMES),$(if $(wildcard $(FUZZ_SRC_$(n))),$(BUILD)/fuzz/fuzz_$(n)))
+
+.PHONY: fuzz-build fuzz-bins fuzz-smoke
+
+fuzz: fuzz-build
+	$(Q)FUZZ_BUILD=$(FUZZ_BUILD) FUZZ_SECONDS=$(FUZZ_SECONDS) MOCAP_DIR=$(MOCAP_DIR) PEERS_DIR=$(PEERS_DIR) sh scripts/fuzz.sh
+
+fuzz-smoke: fuzz-build
+	$(Q)FUZZ_BUILD=$(FUZZ_BUILD) MOCAP_DIR=$(MOCAP_DIR) PEERS_DIR=$(PEERS_DIR) sh scripts/fuzz.sh --smoke
+
+fuzz-build:
+	$(Q)sh scripts/deps.sh fuzz
+	$(Q)$(MAKE) --no-print-directory BUILD=$(FUZZ_BUILD) CC=$(FUZZ_CC) SANITIZE=$(FUZZ_SAN) \
+	    CFLAGS="$(FUZZ_CFLAGS)" fuzz-bins
+
+fuzz-bins: $(FUZZ_BINS)
+	@for n in $(FUZZ_NAMES); do [ -x $(BUILD)/fuzz/fuzz_$$n ] || echo "  SKIP    fuzz_$$n (its reader is not written yet)"; done
+
+$(BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_common.h $(LIB) | $(DEPS_STAMP)
+	@mkdir -p $(dir $@)
+	@$(if $(filter 1,$(V)),,echo "  FUZZ    $@")
+	$(Q)$(CC) $(ALL_CPPFLAGS) -iquote tests/fuzz $(ALL_CFLAGS) -fsanitize=fuzzer $(PKG_CFLAGS) $(LDFLAGS) \
+	    -o $@ $< $(LIB) $(PKG_LIBS) $(LIBS)
+
+-include $(wildcard $(BUILD)/fuzz/*.d)
+# ---- end fuzz ------------------------------------------------------------------------------------

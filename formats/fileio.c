@@ -152,7 +152,7 @@ int gpm_file_save(const char *path, const char *data, size_t len)
 
     if (hook && *hook) budget = strtol(hook, NULL, 10);
     if (gpm_path_is_gz(path)) {
-        size_t zlen;
+        size_t zlen = 0;
         if ((rc = compress_gz(data, len, &zbuf, &zlen)) < 0) return gpm_error_wrap(rc, "%s", path);
         data = zbuf;
         len = zlen;

@@ -7,6 +7,22 @@
 #include "version.h"
 
 static const gpm_cmd_t commands[] = {
+    {"diff", gpm_cmd_diff, "compare two model files: first differing element beyond a tolerance", "Model"},
+    {"fit", gpm_cmd_fit, "fit a GPDM (latent points, kernels) to a matrix of observations", "Model"},
+    {"info", gpm_cmd_info, "skeleton, frames, frame rate, units and up axis of clips", "Mocap"},
+    {"convert", gpm_cmd_convert, "BVH or ASF/AMC to BVH: rotation order, frame rate, scale", "Mocap"},
+    {"synth", gpm_cmd_synth, "write the project's own example walk and jog clips", "Mocap"},
+    {"build", gpm_cmd_build, "all stages in memory: clips to model and transition BVHs", "Pipeline"},
+    {"endpoints", gpm_cmd_endpoints, "stage: transition end points between actions (eq. 1)", "Pipeline"},
+    {"constrain", gpm_cmd_constrain, "stage: refit pulling end-point pairs together", "Pipeline"},
+    {"interpolate", gpm_cmd_interpolate, "stage: blended candidate segments around end points", "Pipeline"},
+    {"project", gpm_cmd_project, "stage: candidate poses to latent points (f_O^-1)", "Pipeline"},
+    {"graph", gpm_cmd_graph, "stage: latent motion graph and path search (eq. 2)", "Pipeline"},
+    {"prune", gpm_cmd_prune, "stage: keep the N^p cheapest paths per action pair", "Pipeline"},
+    {"refit", gpm_cmd_refit, "stage: refit the mappings with the kept transitions", "Pipeline"},
+    {"export", gpm_cmd_export, "stage: one BVH per kept path plus an index file", "Pipeline"},
+    {"eval", gpm_cmd_eval, "quality figures of the kept transitions: plausibility, smoothness, foot sliding", "Pipeline"},
+    {"plot", gpm_cmd_plot, "SVG of the latent space with transitions, or a pose strip along a path", "Pipeline"},
     {"version", gpm_cmd_version, "print the version, dependency versions and build flags", "Other"},
 };
 #define NCOMMANDS (sizeof commands / sizeof commands[0])

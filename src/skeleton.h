@@ -9,6 +9,7 @@
 #ifndef GPM_SKELETON_H
 #define GPM_SKELETON_H
 
+#include <stddef.h>
 #include "util.h"
 
 typedef enum {
@@ -69,14 +70,37 @@ double gpm_skeleton_height(const gpm_skeleton_t *s);
 
 /* Local rotation L = C M C^T of joint j for one frame's channel values. */
 void gpm_joint_local_rotation(const gpm_joint_t *j, const double *frame, double L[9]);
-/* Local translation of joint j (offset with position channels substituted). */
+/* The inverse of gpm_joint_local_rotation: write rotation L (= C M C^T) into joint j's rotation
+ * channels of frame, each angle nearest prev (a frame of the same skeleton, or NULL). Joints with
+ * one or two rotation channels get the nearest rotation they can express. */
+void gpm_joint_set_local_rotation(const gpm_joint_t *j, const double L[9], const double *prev,
+                                  double *frame);
+/* Local translation of joint j (offset with position channels substituted). A GPM_CH_LEN value
+ * len on j's parent lengthens the parent's bone: the offset becomes offset + len*unit(offset)
+ * before position channels are substituted. */
 void gpm_joint_local_translation(const gpm_skeleton_t *s, int j, const double *frame, double t[3]);
 
 /* World positions (3 per joint) and optionally world rotations (9 per joint, may be NULL) of one
  * frame (skel->nchan values). */
 void gpm_skeleton_fk(const gpm_skeleton_t *s, const double *frame, double *pos, double *rot);
 
+/* A clip of nframes zeroed rows (data NULL when nframes * nchan == 0). Takes ownership of
+ * take_skel, also on failure (it is freed then). NULL on failure (message recorded). */
+/* Compare two skeletons for use in one model: same joints (names, parents, order), channels,
+ * conventions and axes, offsets within tol (skeleton units), same up axis. Returns 0 when they
+ * agree, 1 when not with msg (size bytes, may be 0) naming the first difference. */
+int gpm_skeleton_compare(const gpm_skeleton_t *a, const gpm_skeleton_t *b, double tol, char *msg,
+                         size_t size);
+
 gpm_clip_t *gpm_clip_init(gpm_skeleton_t *take_skel, int nframes, double frame_time);
 void gpm_clip_destroy(gpm_clip_t *c);
+
+/* Added by the skeleton owner (no existing prototype changed):
+ * Fill frame (s->nchan values) with the rest pose: position channels hold the offset component
+ * they replace, rotation and length channels 0. gpm_skeleton_height measures this pose. */
+void gpm_skeleton_rest_frame(const gpm_skeleton_t *s, double *frame);
+/* Deep copy of a clip (its skeleton, data and source); NULL on failure (message recorded).
+ * Free with gpm_clip_destroy. */
+gpm_clip_t *gpm_clip_dup(const gpm_clip_t *c);
 
 #endif

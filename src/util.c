@@ -30,7 +30,15 @@ int gpm_error_wrap(int code, const char *fmt, ...)
     vsnprintf(prefix, sizeof prefix, fmt, ap);
     va_end(ap);
     memcpy(old, last_error, sizeof old);
-    snprintf(last_error, sizeof last_error, "%s: %s", prefix, old);
+    /* prefix first, then as much of the old message as fits */
+    size_t n = strlen(prefix);
+    if (n > sizeof last_error - 3) n = sizeof last_error - 3;
+    memcpy(last_error, prefix, n);
+    memcpy(last_error + n, ": ", 2);
+    size_t room = sizeof last_error - n - 3;
+    size_t m = strnlen(old, room);
+    memcpy(last_error + n + 2, old, m);
+    last_error[n + 2 + m] = '\0';
     return code;
 }
 
@@ -73,7 +81,7 @@ void *gpm_malloc(size_t n, size_t size)
         gpm_error(GPM_ENOMEM, "allocation of %zu x %zu bytes overflows", n, size);
         return NULL;
     }
-    p = malloc(n * size ? n * size : 1);
+    p = malloc(n * size != 0 ? n * size : 1);
     if (!p) gpm_error(GPM_ENOMEM, "out of memory allocating %zu bytes", n * size);
     return p;
 }
@@ -97,7 +105,7 @@ void *gpm_realloc(void *old, size_t n, size_t size)
         gpm_error(GPM_ENOMEM, "allocation of %zu x %zu bytes overflows", n, size);
         return NULL;
     }
-    p = realloc(old, n * size ? n * size : 1);
+    p = realloc(old, n * size != 0 ? n * size : 1);
     if (!p) gpm_error(GPM_ENOMEM, "out of memory allocating %zu bytes", n * size);
     return p;
 }

@@ -19,6 +19,11 @@
 #define GPM_NORETURN
 #endif
 
+/* Strict C11 + POSIX hides M_PI in <math.h>; every module gets it here. */
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
 /* Status codes. Readers return >= 0 for a record, GPM_EOF at a clean end, < GPM_EOF on error. */
 enum {
     GPM_OK = 0,

@@ -1,0 +1,254 @@
+/* constrain.c: stage 3, refit the GPDM with the end-point pairs pulled together.
+ *
+ * The prior added to the GPDM objective (src/gpdm.c) is
+ *     L_c = (gamma/2) |(I - W) X|_F^2 + (gamma_p/2) sum_(a,b) |x_a - x_b|^2
+ * The first term is the locally-linear-reconstruction (LLR) prior of gpdm.h (Urtasun et al.'s
+ * topological prior in its LLE form) over the k = LLR_K nearest poses plus the constraint pairs:
+ * it keeps latent neighbourhoods as they are in pose space. On its own it barely moves a pair
+ * (the partner is one neighbour among k), so the second term pulls each pair directly.
+ * gamma = LLR_GAMMA, gamma_p = --constrain-weight (PAIR_GAMMA_DEFAULT). The fit starts from the
+ * stage-FIT latent points and refits X and the hyperparameters together.
+ * We tried bending each sequence towards the pair's midpoint for the start point (Gaussian
+ * falloff over S frames, as one would to "respect the constraints" in the initialisation): it
+ * inflated the latent space and raised every action's held-out error, so the start is the
+ * unconstrained fit. gpm_constrain_figures gives the figures of the issue's criterion. */
+#include "constrain.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cblas.h>
+#include <lapacke.h>
+
+#include "gpdm.h"
+#include "kernel.h"
+#include "pipeline.h"
+#include "prior.h"
+
+#define LLR_K 8
+#define LLR_REG 1e-3
+#define LLR_GAMMA 1.0
+#define PAIR_GAMMA_DEFAULT 1e4
+
+static int cmp_pair(const void *a, const void *b)
+{
+    const int *x = a, *y = b;
+    if (x[0] != y[0]) return x[0] < y[0] ? -1 : 1;
+    return (x[1] > y[1]) - (x[1] < y[1]);
+}
+
+int gpm_constrain_pairs(const gpm_model_t *m, int (**pairs)[2], int *npairs)
+{
+    int n = 0;
+    int (*p)[2] = gpm_malloc((size_t)m->nendpoints + 1, sizeof *p);
+    if (!p) return GPM_ENOMEM;
+    for (int e = 0; e < m->nendpoints; e++) {
+        const gpm_model_endpoint_t *ep = &m->endpoints[e];
+        int r0 = m->seq[ep->a].start + ep->i, r1 = m->seq[ep->b].start + ep->j;
+        p[n][0] = r0 < r1 ? r0 : r1;
+        p[n][1] = r0 < r1 ? r1 : r0;
+        n++;
+    }
+    qsort(p, (size_t)n, sizeof *p, cmp_pair);
+    int k = 0;
+    for (int i = 0; i < n; i++)
+        if (k == 0 || cmp_pair(p[k - 1], p[i]) != 0) { p[k][0] = p[i][0]; p[k][1] = p[i][1]; k++; }
+    *pairs = p;
+    *npairs = k;
+    return 0;
+}
+
+static int action_of(const gpm_model_t *m, int seq, char (*labels)[64], int *nlabels)
+{
+    for (int a = 0; a < *nlabels; a++)
+        if (strncmp(labels[a], m->seq[seq].action, 63) == 0) return a;
+    if (*nlabels >= 16) return 15;
+    snprintf(labels[*nlabels], 64, "%s", m->seq[seq].action);
+    return (*nlabels)++;
+}
+
+/* Leave-one-out residuals of a GP (kernel k, inputs X n x q, centred targets T n x d): for each
+ * row, |T_i - mean_{-i}(x_i)|^2 = |(K^-1 T)_i|^2 / (K^-1)_ii^2, the closed form of Rasmussen &
+ * Williams eq. 5.12. Interpolating GPs reproduce their training rows, so only a held-out error
+ * says how well a latent space organises the data. */
+static int loo_sq(const gpm_kernel_t *k, const gpm_mat_t *X, const gpm_mat_t *T, double *res)
+{
+    int n = X->rows, q = X->cols, d = T->cols, rc;
+    double logdet;
+    double *K = gpm_malloc((size_t)n * (size_t)n, sizeof(double));
+    double *A = gpm_malloc((size_t)n * (size_t)d, sizeof(double));
+    if (!K || !A) { free(K); free(A); return GPM_ENOMEM; }
+    if ((rc = gpm_kernel_chol(k, X->data, X->ld, n, q, K, n, 0, &logdet, NULL)) < 0) goto done;
+    if (LAPACKE_dpotri(LAPACK_COL_MAJOR, 'L', n, K, n) != 0) { rc = gpm_error(GPM_ENUM, "LOO: kernel inverse failed"); goto done; }
+    for (int j = 0; j < n; j++)
+        for (int i = 0; i < j; i++) K[(size_t)j * (size_t)n + (size_t)i] = K[(size_t)i * (size_t)n + (size_t)j];
+    cblas_dgemm(CblasColMajor, CblasNoTrans, CblasNoTrans, n, d, n, 1.0, K, n, T->data, T->ld, 0.0, A, n);
+    for (int i = 0; i < n; i++) {
+        double kii = K[(size_t)i * (size_t)n + (size_t)i], e = 0;
+        for (int c = 0; c < d; c++) e += A[(size_t)c * (size_t)n + (size_t)i] * A[(size_t)c * (size_t)n + (size_t)i];
+        res[i] = e / (kii * kii);
+    }
+done:
+    free(K);
+    free(A);
+    return rc;
+}
+
+int gpm_constrain_figures(const gpm_model_t *m, int npairs, const int (*pairs)[2], gpm_constrain_figures_t *out)
+{
+    int q = m->X.cols, D = m->Y.cols, N = m->X.rows, rc = 0, np = 0;
+    gpm_mat_t Yc = GPM_MAT_INIT, Xin = GPM_MAT_INIT, Xout = GPM_MAT_INIT;
+    double *mean = gpm_malloc((size_t)D, sizeof(double)), *nn = gpm_malloc((size_t)N, sizeof(double));
+    double *ro = gpm_malloc((size_t)N, sizeof(double)), *rd = gpm_malloc((size_t)N, sizeof(double));
+    int *pin = NULL, *pout = NULL, *act = gpm_malloc((size_t)N, sizeof(int));
+    double num_r[16] = {0}, num_s[16] = {0}, den_r[16] = {0}, den_s[16] = {0};
+    char labels[16][64];
+    int nlabels = 0;
+    memset(out, 0, sizeof *out);
+    if (!mean || !nn || !ro || !rd || !act) { rc = GPM_ENOMEM; goto done; }
+    gpm_model_pose_mean(&m->Y, mean);
+    if ((rc = gpm_mat_dup(&Yc, &m->Y)) < 0) goto done;
+    for (int c = 0; c < D; c++)
+        for (int i = 0; i < N; i++) GPM_AT(&Yc, i, c) -= mean[c];
+    gpm_kernel_t ko = {GPM_KERNEL_RBF, {m->theta[0], m->theta[1], m->theta[2], 0}};
+    if ((rc = loo_sq(&ko, &m->X, &Yc, ro)) < 0) goto done;
+    if ((rc = gpm_model_dynamics_pairs(m, &pin, &pout, &np)) < 0) goto done;
+    if ((rc = gpm_mat_init(&Xin, np, q)) < 0 || (rc = gpm_mat_init(&Xout, np, q)) < 0) goto done;
+    for (int c = 0; c < q; c++)
+        for (int i = 0; i < np; i++) {
+            GPM_AT(&Xin, i, c) = GPM_AT(&m->X, pin[i], c);
+            GPM_AT(&Xout, i, c) = GPM_AT(&m->X, pout[i], c);
+        }
+    gpm_kernel_t kd = {GPM_KERNEL_LIN_RBF, {m->thetad[0], m->thetad[1], m->thetad[2], m->thetad[3]}};
+    if ((rc = loo_sq(&kd, &Xin, &Xout, rd)) < 0) goto done;
+    for (int s = 0; s < m->nseq; s++) {
+        int a = action_of(m, s, labels, &nlabels);
+        for (int t = 0; t < m->seq[s].nframes; t++) act[m->seq[s].start + t] = a;
+    }
+    out->nactions = nlabels;
+    for (int i = 0; i < N; i++) {
+        double v = 0;
+        for (int c = 0; c < D; c++) v += GPM_AT(&Yc, i, c) * GPM_AT(&Yc, i, c);
+        num_r[act[i]] += ro[i];
+        den_r[act[i]] += v;
+    }
+    for (int i = 0; i < np; i++) {
+        double v = 0;
+        for (int c = 0; c < q; c++) {
+            double st = GPM_AT(&Xout, i, c) - GPM_AT(&Xin, i, c);
+            v += st * st;
+        }
+        num_s[act[pin[i]]] += rd[i];
+        den_s[act[pin[i]]] += v;
+    }
+    /* Both are relative: pose error over pose variance, step error over mean squared step, so
+     * they do not change when the fit rescales the latent space. */
+    for (int a = 0; a < nlabels; a++) {
+        out->recon[a] = den_r[a] > 0 ? num_r[a] / den_r[a] : 0;
+        out->onestep[a] = den_s[a] > 0 ? num_s[a] / den_s[a] : 0;
+    }
+    for (int i = 0; i < N; i++) {
+        double best = INFINITY;
+        for (int j = 0; j < N; j++) {
+            if (j == i) continue;
+            double d2 = 0;
+            for (int k = 0; k < q; k++) d2 += (GPM_AT(&m->X, i, k) - GPM_AT(&m->X, j, k)) * (GPM_AT(&m->X, i, k) - GPM_AT(&m->X, j, k));
+            if (d2 < best) best = d2;
+        }
+        nn[i] = sqrt(best);
+    }
+    for (int i = 1; i < N; i++) {
+        double v = nn[i];
+        int j = i - 1;
+        while (j >= 0 && nn[j] > v) { nn[j + 1] = nn[j]; j--; }
+        nn[j + 1] = v;
+    }
+    out->nn_median = N % 2 ? nn[N / 2] : 0.5 * (nn[N / 2 - 1] + nn[N / 2]);
+    for (int k = 0; k < npairs; k++) {
+        double d2 = 0;
+        for (int c = 0; c < q; c++) {
+            double d = GPM_AT(&m->X, pairs[k][0], c) - GPM_AT(&m->X, pairs[k][1], c);
+            d2 += d * d;
+        }
+        double d = sqrt(d2);
+        out->pair_mean += d / npairs;
+        if (d > out->pair_max) out->pair_max = d;
+    }
+done:
+    gpm_mat_destroy(&Yc);
+    gpm_mat_destroy(&Xin);
+    gpm_mat_destroy(&Xout);
+    free(mean);
+    free(nn);
+    free(ro);
+    free(rd);
+    free(pin);
+    free(pout);
+    free(act);
+    return rc;
+}
+
+int gpm_stage_constrain(gpm_model_t *m, const gpm_pipeline_opts_t *o)
+{
+    int (*pairs)[2] = NULL, npairs = 0, rc, *starts = NULL;
+    gpm_gpdm_t g;
+    gpm_gpdm_llr_t llr;
+    int have_g = 0, have_llr = 0;
+    memset(&g, 0, sizeof g);
+    memset(&llr, 0, sizeof llr);
+    if (m->stage != GPM_STAGE_ENDPOINTS)
+        return gpm_error(GPM_EUSAGE, "constrain needs a model at stage endpoints, found %s", gpm_model_stage_name(m->stage));
+    if ((rc = gpm_constrain_pairs(m, &pairs, &npairs)) < 0) return rc;
+    if (!(starts = gpm_malloc((size_t)m->nseq, sizeof(int)))) { rc = GPM_ENOMEM; goto done; }
+    for (int s = 0; s < m->nseq; s++) starts[s] = m->seq[s].start;
+
+    if ((rc = gpm_gpdm_init(&g, &m->Y, m->nseq, starts, m->X.cols)) < 0) goto done;
+    have_g = 1;
+    memcpy(g.X.data, m->X.data, sizeof(double) * (size_t)m->X.rows * (size_t)m->X.cols);
+    memcpy(g.theta, m->theta, sizeof g.theta);
+    memcpy(g.thetad, m->thetad, sizeof g.thetad);
+    if (npairs > 0) {
+        int k = LLR_K < m->X.rows - 1 ? LLR_K : m->X.rows - 1;
+        if ((rc = gpm_gpdm_llr_build(&g.Y, k, LLR_REG, npairs, (const int (*)[2])pairs, &llr)) < 0) goto done;
+        have_llr = 1;
+        g.topo = &llr;
+        g.topo_gamma = LLR_GAMMA;
+        g.npairs = npairs;
+        g.pairs = (const int (*)[2])pairs;
+        g.pair_gamma = o->constrain_weight > 0 ? o->constrain_weight : PAIR_GAMMA_DEFAULT;
+    }
+    gpm_gpdm_opts_t go;
+    gpm_gpdm_opts_init(&go);
+    go.iters = o->constrain_iters;
+    go.balanced = o->balanced;
+    go.lambda = m->lambda;
+    go.seed = o->seed;
+    go.verbosity = gpm_log_get_level() >= GPM_LOG_INFO ? 1 : 0;
+    gpm_gpdm_fit_t res;
+    if ((rc = gpm_gpdm_fit(&g, &go, &res)) < 0) goto done;
+    gpm_log(GPM_LOG_INFO, "[gpmgm constrain] %d pairs, objective %.10g -> %.10g in %d iterations", npairs,
+            res.f_start, res.f_end, res.iterations);
+
+    memcpy(m->X.data, g.X.data, sizeof(double) * (size_t)m->X.rows * (size_t)m->X.cols);
+    memcpy(m->W, g.W, sizeof(double) * (size_t)m->D);
+    memcpy(m->theta, g.theta, sizeof m->theta);
+    memcpy(m->thetad, g.thetad, sizeof m->thetad);
+    free(m->constraints);
+    m->constraints = gpm_malloc((size_t)npairs + 1, sizeof *m->constraints);
+    if (!m->constraints) { rc = GPM_ENOMEM; goto done; }
+    for (int k = 0; k < npairs; k++) {
+        m->constraints[k].r0 = pairs[k][0];
+        m->constraints[k].r1 = pairs[k][1];
+        m->constraints[k].weight = g.pair_gamma;
+    }
+    m->nconstraints = npairs;
+    m->stage = GPM_STAGE_CONSTRAINED;
+done:
+    if (have_llr) gpm_gpdm_llr_destroy(&llr);
+    if (have_g) gpm_gpdm_destroy(&g);
+    free(pairs);
+    free(starts);
+    return rc;
+}

@@ -1,0 +1,875 @@
+/* eval.c: quality figures for a model's kept transitions (see eval.h for the definitions). */
+#include "eval.h"
+
+#include <ctype.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "gp.h"
+#include "kernel.h"
+#include "rotation.h"
+
+/* Above this many training frames a joint's GP uses every k-th one: the Cholesky is cubic and the
+ * figure is a mean over many frames, so thinning changes it little. */
+#define MAX_TRAIN 3000
+/* A BVH rotation channel "varies" above this decoded range (radians). */
+#define DOF_VARY_TOL 0.01
+
+void gpm_eval_opts_init(gpm_eval_opts_t *o)
+{
+    o->heldout_every = 10;
+    o->noise = 1e-4;
+    o->smooth_pct = 99;
+    o->smooth_factor = 1.5;
+    o->contact_height = 0.03;
+    o->contact_pct = 40;
+    o->seam_window = 2;
+}
+
+int gpm_eval_opts_check(const gpm_eval_opts_t *o)
+{
+    if (o->heldout_every < 2 || o->heldout_every > 1000)
+        return gpm_error(GPM_EUSAGE, "held-out spacing must be in [2, 1000], found %d", o->heldout_every);
+    if (!(o->noise > 0) || !isfinite(o->noise))
+        return gpm_error(GPM_EUSAGE, "GP noise must be > 0, found %g", o->noise);
+    if (!(o->smooth_pct > 0 && o->smooth_pct <= 100))
+        return gpm_error(GPM_EUSAGE, "smoothness percentile must be in (0, 100], found %g", o->smooth_pct);
+    if (!(o->smooth_factor > 0) || !isfinite(o->smooth_factor))
+        return gpm_error(GPM_EUSAGE, "smoothness factor must be > 0, found %g", o->smooth_factor);
+    if (!(o->contact_height > 0) || !isfinite(o->contact_height))
+        return gpm_error(GPM_EUSAGE, "contact height must be > 0, found %g", o->contact_height);
+    if (!(o->contact_pct > 0 && o->contact_pct <= 100))
+        return gpm_error(GPM_EUSAGE, "contact speed percentile must be in (0, 100], found %g", o->contact_pct);
+    if (o->seam_window < 0 || o->seam_window > 1000)
+        return gpm_error(GPM_EUSAGE, "seam window must be in [0, 1000], found %d", o->seam_window);
+    return 0;
+}
+
+void gpm_eval_destroy(gpm_eval_t *e)
+{
+    if (!e) return;
+    free(e->joints);
+    free(e->paths);
+    free(e);
+}
+
+static void get_row(const gpm_mat_t *M, int r, double *out)
+{
+    for (int c = 0; c < M->cols; c++) out[c] = GPM_AT(M, r, c);
+}
+
+static int seq_of_row(const gpm_model_t *m, int r, int *row)
+{
+    for (int s = 0; s < m->nseq; s++)
+        if (r >= m->seq[s].start && r < m->seq[s].start + m->seq[s].nframes) {
+            *row = r - m->seq[s].start;
+            return s;
+        }
+    return -1;
+}
+
+int gpm_eval_node(const gpm_model_t *m, int node, double *pose, double *latent, int *segment,
+                  int *row)
+{
+    int seg = -1, r = 0;
+    if (m->stage >= GPM_STAGE_REFIT) {
+        const gpm_model_refit_t *rf = &m->refit;
+        if (node < 0 || node >= rf->Y.rows)
+            return gpm_error(GPM_EDATA, "path node %d out of range [0, %d) of the refit set", node, rf->Y.rows);
+        if (pose) get_row(&rf->Y, node, pose);
+        if (latent) {
+            if (node >= rf->X.rows) return gpm_error(GPM_EDATA, "path node %d has no refit latent row", node);
+            get_row(&rf->X, node, latent);
+        }
+        if (node < rf->nbase) {
+            seg = seq_of_row(m, node, &r);
+            if (seg < 0) return gpm_error(GPM_EDATA, "refit row %d is in no sequence", node);
+        } else {
+            seg = m->nseq + m->ncandidates;
+            r = node - rf->nbase;
+        }
+    } else {
+        int N = m->X.rows;
+        if (node < 0) return gpm_error(GPM_EDATA, "path node %d is negative", node);
+        if (node < N) {
+            if (pose) {
+                if (node >= m->Y.rows) return gpm_error(GPM_EDATA, "path node %d: model holds no pose row", node);
+                get_row(&m->Y, node, pose);
+            }
+            if (latent) get_row(&m->X, node, latent);
+            seg = seq_of_row(m, node, &r);
+            if (seg < 0) return gpm_error(GPM_EDATA, "sample row %d is in no sequence", node);
+        } else {
+            int k = node - N;
+            for (int c = 0; c < m->ncandidates; c++) {
+                const gpm_model_candidate_t *C = &m->candidates[c];
+                int n = C->latent.rows > 0 ? C->latent.rows : C->poses.rows;
+                if (k < n) {
+                    if (pose) {
+                        if (k >= C->poses.rows) return gpm_error(GPM_EDATA, "candidate %d has no pose row %d", c, k);
+                        get_row(&C->poses, k, pose);
+                    }
+                    if (latent) {
+                        if (k >= C->latent.rows) return gpm_error(GPM_EDATA, "candidate %d has no latent row %d", c, k);
+                        get_row(&C->latent, k, latent);
+                    }
+                    seg = m->nseq + c;
+                    r = k;
+                    break;
+                }
+                k -= n;
+            }
+            if (seg < 0) return gpm_error(GPM_EDATA, "path node %d out of range of the augmented set", node);
+        }
+    }
+    if (segment) *segment = seg;
+    if (row) *row = r;
+    return 0;
+}
+
+/* ---- per-joint rotations ---------------------------------------------------------------- */
+
+typedef struct {
+    int joint;
+    int col[3];      /* kept column of each exp-map dim, -1 when dropped */
+    double fix[3];   /* the constant value of a dropped dim */
+} rotdims_t;
+
+/* The joints with exp-map dims in the layout (trajectory joint: its tilt), in skeleton order. */
+static int find_rot_dims(const gpm_model_t *m, rotdims_t **out, int *nout)
+{
+    const gpm_layout_t *L = &m->layout;
+    const gpm_skeleton_t *s = m->skel;
+    int *colof = gpm_malloc((size_t)L->nfull, sizeof(int));
+    rotdims_t *rd = gpm_calloc((size_t)s->njoints, sizeof(rotdims_t));
+    int n = 0, rc = 0;
+    if (!colof || !rd) {
+        rc = GPM_ENOMEM;
+        goto done;
+    }
+    for (int f = 0; f < L->nfull; f++) colof[f] = -1;
+    for (int k = 0; k < L->ndims; k++)
+        if (L->keep[k] >= 0 && L->keep[k] < L->nfull) colof[L->keep[k]] = k;
+    for (int j = 0; j < s->njoints; j++) {
+        const gpm_joint_t *J = &s->joints[j];
+        if (J->end_site) continue;
+        char want[3][256];
+        if (j == L->traj_joint) {
+            snprintf(want[0], sizeof want[0], "traj.tilt.rx");
+            snprintf(want[1], sizeof want[1], "traj.tilt.ry");
+            snprintf(want[2], sizeof want[2], "traj.tilt.rz");
+        } else {
+            snprintf(want[0], sizeof want[0], "%s.rx", J->name);
+            snprintf(want[1], sizeof want[1], "%s.ry", J->name);
+            snprintf(want[2], sizeof want[2], "%s.rz", J->name);
+        }
+        int full[3] = {-1, -1, -1};
+        for (int f = 0; f < L->nfull; f++) {
+            char name[300];
+            if (gpm_layout_dim_name(L, s, f, name, sizeof name) < 0) continue;
+            for (int a = 0; a < 3; a++)
+                if (strcmp(name, want[a]) == 0) full[a] = f;
+        }
+        if (full[0] < 0 || full[1] < 0 || full[2] < 0) continue;
+        rotdims_t *R = &rd[n];
+        int kept = 0;
+        R->joint = j;
+        for (int a = 0; a < 3; a++) {
+            R->col[a] = colof[full[a]];
+            R->fix[a] = L->mean ? L->mean[full[a]] : 0;
+            kept += R->col[a] >= 0;
+        }
+        if (kept) n++;
+    }
+done:
+    free(colof);
+    if (rc < 0) {
+        free(rd);
+        return rc;
+    }
+    *out = rd;
+    *nout = n;
+    return 0;
+}
+
+static void pose_rot(const rotdims_t *R, const double *pose, double M[9])
+{
+    double v[3];
+    for (int a = 0; a < 3; a++) v[a] = R->col[a] >= 0 ? pose[R->col[a]] : R->fix[a];
+    gpm_expmap_to_mat(v, M);
+}
+
+/* ---- small statistics --------------------------------------------------------------------- */
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Percentile p (0..100) of v (n values, sorted in place), linear between order statistics. */
+static double percentile(double *v, int n, double p)
+{
+    if (n <= 0) return NAN;
+    qsort(v, (size_t)n, sizeof(double), cmp_double);
+    double pos = p / 100.0 * (n - 1);
+    int i = (int)floor(pos);
+    if (i >= n - 1) return v[n - 1];
+    double t = pos - i;
+    return v[i] * (1 - t) + v[i + 1] * t;
+}
+
+static void body_velocity(const double A[9], const double B[9], double w[3])
+{
+    double At[9], D[9];
+    gpm_mat3_transpose(A, At);
+    gpm_mat3_mul(At, B, D);
+    gpm_mat_to_expmap(D, w);
+}
+
+static double norm3(const double v[3]) { return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+
+/* ---- source clips ----------------------------------------------------------------------- */
+
+typedef struct {
+    const gpm_model_t *m;
+    const gpm_eval_opts_t *o;
+    int N, D, nrot;
+    rotdims_t *rd;
+    double *srot;         /* N x nrot x 9 sample rotations */
+    int nfeet, feet[4];
+    double *fpos;         /* N x nfeet x 3 source foot positions */
+    unsigned char *contact; /* N x nfeet */
+    double *minh;         /* nseq x nfeet */
+    double hthr;          /* contact height in skeleton units */
+} ctx_t;
+
+static int name_has(const char *name, const char *word)
+{
+    size_t n = strlen(word);
+    for (const char *p = name; *p; p++) {
+        size_t k = 0;
+        while (k < n && p[k] && tolower((unsigned char)p[k]) == word[k]) k++;
+        if (k == n) return 1;
+    }
+    return 0;
+}
+
+static void find_feet(const gpm_skeleton_t *s, int *feet, int *nfeet)
+{
+    static const char *words[] = {"foot", "ankle", "toe"};
+    *nfeet = 0;
+    for (int w = 0; w < 3 && *nfeet == 0; w++)
+        for (int j = 0; j < s->njoints && *nfeet < 4; j++)
+            if (!s->joints[j].end_site && name_has(s->joints[j].name, words[w])) feet[(*nfeet)++] = j;
+}
+
+/* Decode rows 0..n-1 of P and write the feet's world positions (n x nfeet x 3) into fp. */
+static int foot_positions(const ctx_t *c, const gpm_mat_t *P, const gpm_seq_start_t *start, double *fp)
+{
+    const gpm_model_t *m = c->m;
+    gpm_clip_t *clip = NULL;
+    int rc = gpm_feature_decode(&m->layout, m->skel, P, 0, P->rows, start, &clip);
+    if (rc < 0) return rc;
+    double *pos = gpm_malloc((size_t)m->skel->njoints, 3 * sizeof(double));
+    if (!pos) {
+        gpm_clip_destroy(clip);
+        return GPM_ENOMEM;
+    }
+    for (int t = 0; t < P->rows; t++) {
+        gpm_skeleton_fk(clip->skel, clip->data + (size_t)t * clip->skel->nchan, pos, NULL);
+        for (int f = 0; f < c->nfeet; f++)
+            memcpy(fp + ((size_t)t * c->nfeet + f) * 3, pos + 3 * c->feet[f], 3 * sizeof(double));
+    }
+    free(pos);
+    gpm_clip_destroy(clip);
+    return 0;
+}
+
+/* Rows r0..r0+n-1 of Y as their own matrix (decode wants row 0 to be the sequence start). */
+static int sub_rows(const gpm_mat_t *Y, int r0, int n, gpm_mat_t *out)
+{
+    int rc = gpm_mat_init(out, n, Y->cols);
+    if (rc < 0) return rc;
+    for (int c = 0; c < Y->cols; c++)
+        for (int r = 0; r < n; r++) GPM_AT(out, r, c) = GPM_AT(Y, r0 + r, c);
+    return 0;
+}
+
+/* Dof per joint and source foot data, from the decoded training sequences. */
+static int scan_sources(ctx_t *c, int *dof, double *src_speed)
+{
+    const gpm_model_t *m = c->m;
+    const gpm_skeleton_t *s = m->skel;
+    int nch = s->nchan, rc = 0;
+    double *lo = gpm_malloc((size_t)nch, sizeof(double)), *hi = gpm_malloc((size_t)nch, sizeof(double));
+    double *speeds = gpm_malloc((size_t)c->N + 1, sizeof(double));
+    double ssum = 0;
+    long scount = 0;
+    if (!lo || !hi || !speeds) {
+        rc = GPM_ENOMEM;
+        goto done;
+    }
+    for (int k = 0; k < nch; k++) {
+        lo[k] = INFINITY;
+        hi[k] = -INFINITY;
+    }
+    for (int q = 0; q < m->nseq; q++) {
+        const gpm_model_seq_t *S = &m->seq[q];
+        gpm_mat_t P = GPM_MAT_INIT;
+        gpm_clip_t *clip = NULL;
+        if ((rc = sub_rows(&m->Y, S->start, S->nframes, &P)) < 0) goto done;
+        rc = gpm_feature_decode(&m->layout, s, &P, 0, P.rows, &S->origin, &clip);
+        if (rc >= 0 && c->nfeet > 0) rc = foot_positions(c, &P, &S->origin, c->fpos + (size_t)S->start * c->nfeet * 3);
+        gpm_mat_destroy(&P);
+        if (rc < 0) {
+            gpm_clip_destroy(clip);
+            goto done;
+        }
+        for (int t = 0; t < clip->nframes; t++)
+            for (int k = 0; k < nch; k++) {
+                double v = clip->data[(size_t)t * nch + k];
+                if (v < lo[k]) lo[k] = v;
+                if (v > hi[k]) hi[k] = v;
+            }
+        gpm_clip_destroy(clip);
+        for (int f = 0; f < c->nfeet; f++) {
+            int up = s->up, n = S->nframes;
+            double mh = INFINITY;
+            for (int t = 0; t < n; t++) {
+                double h = c->fpos[(((size_t)S->start + t) * c->nfeet + f) * 3 + up];
+                if (h < mh) mh = h;
+            }
+            c->minh[(size_t)q * c->nfeet + f] = mh;
+            for (int t = 0; t + 1 < n; t++) {
+                const double *p0 = c->fpos + (((size_t)S->start + t) * c->nfeet + f) * 3;
+                const double *p1 = p0 + (size_t)c->nfeet * 3;
+                double d[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
+                speeds[t] = norm3(d);
+            }
+            double *sorted = gpm_malloc((size_t)n + 1, sizeof(double));
+            if (!sorted) {
+                rc = GPM_ENOMEM;
+                goto done;
+            }
+            memcpy(sorted, speeds, (size_t)(n > 1 ? n - 1 : 0) * sizeof(double));
+            double sthr = n > 1 ? percentile(sorted, n - 1, c->o->contact_pct) : INFINITY;
+            free(sorted);
+            for (int t = 0; t < n; t++) {
+                double h = c->fpos[(((size_t)S->start + t) * c->nfeet + f) * 3 + up];
+                double sp = n > 1 ? speeds[t < n - 1 ? t : n - 2] : 0;
+                c->contact[((size_t)S->start + t) * c->nfeet + f] = h - mh <= c->hthr && sp <= sthr;
+            }
+            for (int t = 0; t + 1 < n; t++)
+                if (c->contact[((size_t)S->start + t) * c->nfeet + f] && c->contact[((size_t)S->start + t + 1) * c->nfeet + f]) {
+                    ssum += speeds[t];
+                    scount++;
+                }
+        }
+    }
+    for (int i = 0; i < c->nrot; i++) {
+        const gpm_joint_t *J = &s->joints[c->rd[i].joint];
+        int d = 0;
+        for (int k = 0; k < J->nchan; k++) {
+            if (J->chan[k] < GPM_CH_XROT || J->chan[k] > GPM_CH_ZROT) continue;
+            if (s->source == GPM_SRC_ASF || hi[J->chan0 + k] - lo[J->chan0 + k] > DOF_VARY_TOL) d++;
+        }
+        dof[i] = d;
+    }
+    *src_speed = scount ? ssum / scount : NAN;
+done:
+    free(lo);
+    free(hi);
+    free(speeds);
+    return rc;
+}
+
+/* ---- plausibility ------------------------------------------------------------------------ */
+
+static int plausibility(const ctx_t *c, int i, const double *trans_v, int ntrans, gpm_eval_joint_t *J)
+{
+    const gpm_model_t *m = c->m;
+    int every = c->o->heldout_every, ntr = 0, nho = 0, rc;
+    double *tv = gpm_malloc((size_t)c->N, 3 * sizeof(double));
+    double *hv = gpm_malloc((size_t)c->N, 3 * sizeof(double));
+    double *nn = gpm_malloc((size_t)c->N, sizeof(double));
+    gpm_mat_t X = GPM_MAT_INIT, T = GPM_MAT_INIT;
+    gpm_gp_t *gp = NULL;
+    double *work = NULL;
+    if (!tv || !hv || !nn) {
+        rc = GPM_ENOMEM;
+        goto done;
+    }
+    for (int q = 0; q < m->nseq; q++)
+        for (int k = 0; k < m->seq[q].nframes; k++) {
+            int r = m->seq[q].start + k;
+            double v[3];
+            gpm_mat_to_expmap(c->srot + ((size_t)r * c->nrot + i) * 9, v);
+            memcpy(k % every == every - 1 ? hv + 3 * nho++ : tv + 3 * ntr++, v, sizeof v);
+        }
+    if (ntr > MAX_TRAIN) {
+        int step = (ntr + MAX_TRAIN - 1) / MAX_TRAIN, n = 0;
+        for (int k = 0; k < ntr; k += step) memmove(tv + 3 * n++, tv + 3 * k, 3 * sizeof(double));
+        ntr = n;
+    }
+    J->ntrain = ntr;
+    J->nheld = nho;
+    J->ntrans = ntrans;
+    J->held_mean = J->trans_mean = J->ratio = J->lengthscale = NAN;
+    if (ntr < 2) {
+        rc = 0;
+        goto done;
+    }
+    int npos = 0;
+    for (int a = 0; a < ntr; a++) {
+        double best = INFINITY;
+        for (int b = 0; b < ntr; b++) {
+            if (a == b) continue;
+            double d[3] = {tv[3 * a] - tv[3 * b], tv[3 * a + 1] - tv[3 * b + 1], tv[3 * a + 2] - tv[3 * b + 2]};
+            double dd = norm3(d);
+            if (dd < best) best = dd;
+        }
+        nn[a] = best;
+    }
+    double ls = percentile(nn, ntr, 50);
+    if (!(ls > 1e-9)) {
+        /* Many repeated poses: the median of the distinct neighbours is the scale that matters. */
+        for (int a = 0; a < ntr; a++)
+            if (nn[a] > 1e-9) nn[npos++] = nn[a];
+        if (npos == 0) {
+            rc = 0;
+            goto done;
+        }
+        ls = percentile(nn, npos, 50);
+    }
+    J->lengthscale = ls;
+    if ((rc = gpm_mat_init(&X, ntr, 3)) < 0 || (rc = gpm_mat_init(&T, ntr, 1)) < 0) goto done;
+    for (int a = 0; a < ntr; a++)
+        for (int d = 0; d < 3; d++) GPM_AT(&X, a, d) = tv[3 * a + d];
+    gpm_kernel_t k = {GPM_KERNEL_RBF, {1.0 / (ls * ls), 1.0, 1.0 / c->o->noise, 0}};
+    if ((rc = gpm_gp_init(&gp, &k, &X, &T)) < 0) goto done;
+    if (!(work = gpm_malloc((size_t)ntr, sizeof(double)))) {
+        rc = GPM_ENOMEM;
+        goto done;
+    }
+    double sum = 0, mean, var;
+    for (int a = 0; a < nho; a++) {
+        gpm_gp_predict1(gp, hv + 3 * a, 1, &mean, &var, work);
+        sum += exp(-(var > 0 ? var : 0));
+    }
+    J->held_mean = nho ? sum / nho : NAN;
+    sum = 0;
+    for (int a = 0; a < ntrans; a++) {
+        gpm_gp_predict1(gp, trans_v + 3 * a, 1, &mean, &var, work);
+        sum += exp(-(var > 0 ? var : 0));
+    }
+    J->trans_mean = ntrans ? sum / ntrans : NAN;
+    J->ratio = J->trans_mean / J->held_mean;
+    rc = 0;
+done:
+    free(tv);
+    free(hv);
+    free(nn);
+    free(work);
+    gpm_gp_destroy(gp);
+    gpm_mat_destroy(&X);
+    gpm_mat_destroy(&T);
+    return rc;
+}
+
+/* ---- paths ----------------------------------------------------------------------------- */
+
+static double fmax_nan(double a, double b)
+{
+    if (isnan(a)) return b;
+    if (isnan(b)) return a;
+    return a > b ? a : b;
+}
+
+typedef struct {
+    double seam_sum;
+    long seam_n;
+} footacc_t;
+
+/* Smoothness and foot figures of path p; appends its transition frames' exp maps (per joint) to
+ * tv (nrot arrays) at *ntv. */
+static int eval_path(ctx_t *c, int p, const gpm_eval_joint_t *joints, gpm_eval_path_t *E, double **tv,
+                     int *ntv, footacc_t *fa)
+{
+    const gpm_model_t *m = c->m;
+    const gpm_model_path_t *P = &m->paths[p];
+    int D = c->D, nseg_seq = m->nseq, rc = 0;
+    int n = P->nnodes, ne;
+    int *seg = gpm_malloc((size_t)n + 2, sizeof(int)), *row = gpm_malloc((size_t)n + 2, sizeof(int));
+    double *poses = gpm_malloc((size_t)n + 2, (size_t)D * sizeof(double));
+    double *rot = NULL, *w = NULL, *fp = NULL;
+    unsigned char *seam = NULL;
+    gpm_mat_t PM = GPM_MAT_INIT;
+    memset(E, 0, sizeof *E);
+    E->from = P->from;
+    E->to = P->to;
+    E->rank = P->rank;
+    E->nnodes = n;
+    E->seam_vel = E->seam_acc = E->inner_vel = E->inner_acc = E->foot_seam_speed = NAN;
+    if (!seg || !row || !poses) {
+        rc = GPM_ENOMEM;
+        goto done;
+    }
+    /* Extended path: a source frame before, a target frame after, when the clips have them. */
+    ne = 0;
+    int first_seg, first_row, last_seg, last_row;
+    if (n > 0) {
+        if ((rc = gpm_eval_node(m, P->nodes[0], NULL, NULL, &first_seg, &first_row)) < 0) goto done;
+        if ((rc = gpm_eval_node(m, P->nodes[n - 1], NULL, NULL, &last_seg, &last_row)) < 0) goto done;
+        if (first_seg < nseg_seq && first_row > 0) {
+            seg[ne] = first_seg;
+            row[ne] = first_row - 1;
+            get_row(&m->Y, m->seq[first_seg].start + first_row - 1, poses);
+            ne++;
+        }
+        for (int k = 0; k < n; k++, ne++) {
+            if ((rc = gpm_eval_node(m, P->nodes[k], poses + (size_t)ne * D, NULL, &seg[ne], &row[ne])) < 0) goto done;
+            if (seg[ne] >= nseg_seq) {
+                for (int i = 0; i < c->nrot; i++) {
+                    double R[9];
+                    pose_rot(&c->rd[i], poses + (size_t)ne * D, R);
+                    gpm_mat_to_expmap(R, tv[i] + 3 * (size_t)*ntv);
+                }
+                (*ntv)++;
+                E->ntrans++;
+            }
+        }
+        if (last_seg < nseg_seq && last_row + 1 < m->seq[last_seg].nframes) {
+            seg[ne] = last_seg;
+            row[ne] = last_row + 1;
+            get_row(&m->Y, m->seq[last_seg].start + last_row + 1, poses + (size_t)ne * D);
+            ne++;
+        }
+    }
+    if (ne < 2) goto done;
+    rot = gpm_malloc((size_t)ne * c->nrot, 9 * sizeof(double));
+    w = gpm_malloc((size_t)ne * c->nrot, 3 * sizeof(double));
+    seam = gpm_calloc((size_t)ne, 1);
+    if (!rot || !w || !seam) {
+        rc = GPM_ENOMEM;
+        goto done;
+    }
+    for (int t = 0; t + 1 < ne; t++) {
+        seam[t] = !(seg[t] == seg[t + 1] && row[t + 1] == row[t] + 1);
+        E->nseams += seam[t];
+    }
+    for (int t = 0; t < ne; t++)
+        for (int i = 0; i < c->nrot; i++) pose_rot(&c->rd[i], poses + (size_t)t * D, rot + ((size_t)t * c->nrot + i) * 9);
+    for (int t = 0; t + 1 < ne; t++)
+        for (int i = 0; i < c->nrot; i++) {
+            double *wt = w + ((size_t)t * c->nrot + i) * 3;
+            body_velocity(rot + ((size_t)t * c->nrot + i) * 9, rot + ((size_t)(t + 1) * c->nrot + i) * 9, wt);
+            if (joints[i].vel_ref > 0) {
+                double r = norm3(wt) / joints[i].vel_ref;
+                if (seam[t]) E->seam_vel = fmax_nan(E->seam_vel, r);
+                else E->inner_vel = fmax_nan(E->inner_vel, r);
+            }
+            if (t > 0 && joints[i].acc_ref > 0) {
+                const double *wp = wt - (size_t)c->nrot * 3;
+                double d[3] = {wt[0] - wp[0], wt[1] - wp[1], wt[2] - wp[2]};
+                double r = norm3(d) / joints[i].acc_ref;
+                if (seam[t] || seam[t - 1]) E->seam_acc = fmax_nan(E->seam_acc, r);
+                else E->inner_acc = fmax_nan(E->inner_acc, r);
+            }
+        }
+    E->smooth_ok = !(E->seam_vel > c->o->smooth_factor) && !(E->seam_acc > c->o->smooth_factor);
+    /* Foot sliding near the seams. */
+    if (c->nfeet > 0 && E->nseams > 0) {
+        if ((rc = gpm_mat_init(&PM, ne, D)) < 0) goto done;
+        for (int t = 0; t < ne; t++)
+            for (int d = 0; d < D; d++) GPM_AT(&PM, t, d) = poses[(size_t)t * D + d];
+        if (!(fp = gpm_malloc((size_t)ne * c->nfeet, 3 * sizeof(double)))) {
+            rc = GPM_ENOMEM;
+            goto done;
+        }
+        int sq = P->from >= 0 && P->from < m->nseq ? P->from : 0;
+        if ((rc = foot_positions(c, &PM, &m->seq[sq].origin, fp)) < 0) goto done;
+        double sum = 0;
+        long cnt = 0;
+        for (int f = 0; f < c->nfeet; f++) {
+            double mh = INFINITY;
+            if (P->from >= 0 && P->from < m->nseq) mh = fmin(mh, c->minh[(size_t)P->from * c->nfeet + f]);
+            if (P->to >= 0 && P->to < m->nseq) mh = fmin(mh, c->minh[(size_t)P->to * c->nfeet + f]);
+            for (int t = 0; t + 1 < ne; t++) {
+                int near = 0;
+                for (int s = t - c->o->seam_window; s <= t + c->o->seam_window && !near; s++)
+                    if (s >= 0 && s + 1 < ne && seam[s]) near = 1;
+                if (!near) continue;
+                int in[2];
+                for (int e = 0; e < 2; e++) {
+                    int u = t + e;
+                    if (seg[u] < nseg_seq)
+                        in[e] = c->contact[((size_t)m->seq[seg[u]].start + row[u]) * c->nfeet + f];
+                    else
+                        in[e] = fp[((size_t)u * c->nfeet + f) * 3 + m->skel->up] - mh <= c->hthr;
+                }
+                if (!in[0] || !in[1]) continue;
+                const double *p0 = fp + ((size_t)t * c->nfeet + f) * 3, *p1 = p0 + (size_t)c->nfeet * 3;
+                double d[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
+                sum += norm3(d);
+                cnt++;
+            }
+        }
+        E->foot_steps = (int)cnt;
+        E->foot_seam_speed = cnt ? sum / cnt : NAN;
+        fa->seam_sum += sum;
+        fa->seam_n += cnt;
+    }
+done:
+    free(seg);
+    free(row);
+    free(poses);
+    free(rot);
+    free(w);
+    free(seam);
+    free(fp);
+    gpm_mat_destroy(&PM);
+    return rc;
+}
+
+/* Percentile references of the joints' angular velocity and acceleration over the sample steps. */
+static int smooth_refs(const ctx_t *c, gpm_eval_joint_t *joints)
+{
+    const gpm_model_t *m = c->m;
+    double *vel = gpm_malloc((size_t)c->N + 1, sizeof(double)), *acc = gpm_malloc((size_t)c->N + 1, sizeof(double));
+    if (!vel || !acc) {
+        free(vel);
+        free(acc);
+        return GPM_ENOMEM;
+    }
+    for (int i = 0; i < c->nrot; i++) {
+        int nv = 0, na = 0;
+        for (int q = 0; q < m->nseq; q++) {
+            double wp[3] = {0, 0, 0};
+            for (int k = 0; k + 1 < m->seq[q].nframes; k++) {
+                int r = m->seq[q].start + k;
+                double wt[3];
+                body_velocity(c->srot + ((size_t)r * c->nrot + i) * 9, c->srot + ((size_t)(r + 1) * c->nrot + i) * 9, wt);
+                vel[nv++] = norm3(wt);
+                if (k > 0) {
+                    double d[3] = {wt[0] - wp[0], wt[1] - wp[1], wt[2] - wp[2]};
+                    acc[na++] = norm3(d);
+                }
+                memcpy(wp, wt, sizeof wp);
+            }
+        }
+        joints[i].vel_ref = percentile(vel, nv, c->o->smooth_pct);
+        joints[i].acc_ref = percentile(acc, na, c->o->smooth_pct);
+    }
+    free(vel);
+    free(acc);
+    return 0;
+}
+
+int gpm_eval_run(const gpm_model_t *m, const gpm_eval_opts_t *o, gpm_eval_t **out)
+{
+    gpm_eval_opts_t defaults;
+    ctx_t c;
+    gpm_eval_t *e = NULL;
+    double **tv = NULL;
+    int *dof = NULL, ntv = 0, rc;
+    footacc_t fa = {0, 0};
+
+    *out = NULL;
+    if (!o) {
+        gpm_eval_opts_init(&defaults);
+        o = &defaults;
+    }
+    if ((rc = gpm_eval_opts_check(o)) < 0) return rc;
+    if (m->stage < GPM_STAGE_GRAPH)
+        return gpm_error(GPM_EUSAGE, "eval: model is at stage %s, expected graph or later", gpm_model_stage_name(m->stage));
+    if (!m->skel || m->layout.nfull == 0)
+        return gpm_error(GPM_EUSAGE, "eval: model has no skeleton or feature layout (a matrix fit)");
+    if (m->Y.rows == 0 || m->Y.cols != m->layout.ndims || m->Y.rows != m->X.rows)
+        return gpm_error(GPM_EUSAGE, "eval: model holds no training poses in its layout (Y %d x %d)", m->Y.rows, m->Y.cols);
+    memset(&c, 0, sizeof c);
+    c.m = m;
+    c.o = o;
+    c.N = m->Y.rows;
+    c.D = m->Y.cols;
+    for (int q = 0; q < m->nseq; q++)
+        if (m->seq[q].start < 0 || m->seq[q].nframes < 1 || m->seq[q].start + m->seq[q].nframes > c.N)
+            return gpm_error(GPM_EDATA, "eval: sequence %d rows out of range", q);
+    if ((rc = find_rot_dims(m, &c.rd, &c.nrot)) < 0) return rc;
+    find_feet(m->skel, c.feet, &c.nfeet);
+    {
+        double unit = m->skel->unit_m;
+        c.hthr = unit > 0 ? o->contact_height / unit : 0.02 * gpm_skeleton_height(m->skel);
+    }
+    e = gpm_calloc(1, sizeof *e);
+    dof = gpm_calloc((size_t)c.nrot + 1, sizeof(int));
+    c.srot = gpm_malloc((size_t)c.N * (c.nrot + 1), 9 * sizeof(double));
+    c.fpos = gpm_malloc((size_t)c.N * (c.nfeet + 1), 3 * sizeof(double));
+    c.contact = gpm_calloc((size_t)c.N * (c.nfeet + 1), 1);
+    c.minh = gpm_malloc((size_t)m->nseq * (c.nfeet + 1) + 1, sizeof(double));
+    tv = gpm_calloc((size_t)c.nrot + 1, sizeof(double *));
+    if (!e || !dof || !c.srot || !c.fpos || !c.contact || !c.minh || !tv) {
+        rc = GPM_ENOMEM;
+        goto fail;
+    }
+    e->njoints = c.nrot;
+    e->npaths = m->npaths;
+    e->joints = gpm_calloc((size_t)c.nrot + 1, sizeof(gpm_eval_joint_t));
+    e->paths = gpm_calloc((size_t)m->npaths + 1, sizeof(gpm_eval_path_t));
+    if (!e->joints || !e->paths) {
+        rc = GPM_ENOMEM;
+        goto fail;
+    }
+    e->nfeet = c.nfeet;
+    memcpy(e->feet, c.feet, sizeof c.feet);
+    e->contact_height_units = c.hthr;
+    {
+        double *pose = gpm_malloc((size_t)c.D, sizeof(double));
+        if (!pose) {
+            rc = GPM_ENOMEM;
+            goto fail;
+        }
+        for (int r = 0; r < c.N; r++) {
+            get_row(&m->Y, r, pose);
+            for (int i = 0; i < c.nrot; i++) pose_rot(&c.rd[i], pose, c.srot + ((size_t)r * c.nrot + i) * 9);
+        }
+        free(pose);
+    }
+    if ((rc = scan_sources(&c, dof, &e->source_contact_speed)) < 0) goto fail;
+    for (int i = 0; i < c.nrot; i++) {
+        e->joints[i].joint = c.rd[i].joint;
+        e->joints[i].dof = dof[i];
+    }
+    if ((rc = smooth_refs(&c, e->joints)) < 0) goto fail;
+    long total_nodes = 0;
+    for (int p = 0; p < m->npaths; p++) total_nodes += m->paths[p].nnodes;
+    for (int i = 0; i < c.nrot; i++)
+        if (!(tv[i] = gpm_malloc((size_t)total_nodes + 1, 3 * sizeof(double)))) {
+            rc = GPM_ENOMEM;
+            goto fail;
+        }
+    e->seam_vel_ratio = e->seam_acc_ratio = e->inner_vel_ratio = e->inner_acc_ratio = NAN;
+    e->min_len = e->max_len = 0;
+    double lsum = 0;
+    for (int p = 0; p < m->npaths; p++) {
+        gpm_eval_path_t *E = &e->paths[p];
+        if ((rc = eval_path(&c, p, e->joints, E, tv, &ntv, &fa)) < 0) {
+            gpm_error_wrap(rc, "eval: path %d", p);
+            goto fail;
+        }
+        e->seam_vel_ratio = fmax_nan(e->seam_vel_ratio, E->seam_vel);
+        e->seam_acc_ratio = fmax_nan(e->seam_acc_ratio, E->seam_acc);
+        e->inner_vel_ratio = fmax_nan(e->inner_vel_ratio, E->inner_vel);
+        e->inner_acc_ratio = fmax_nan(e->inner_acc_ratio, E->inner_acc);
+        e->smooth_fail += !E->smooth_ok;
+        lsum += E->nnodes;
+        if (p == 0 || E->nnodes < e->min_len) e->min_len = E->nnodes;
+        if (p == 0 || E->nnodes > e->max_len) e->max_len = E->nnodes;
+    }
+    e->mean_len = m->npaths ? lsum / m->npaths : NAN;
+    e->seam_contact_speed = fa.seam_n ? fa.seam_sum / fa.seam_n : NAN;
+    e->foot_slide_ratio = e->seam_contact_speed / e->source_contact_speed;
+    double st[3] = {0, 0, 0}, sh[3] = {0, 0, 0}; /* all, 3-dof, 1-dof */
+    for (int i = 0; i < c.nrot; i++) {
+        gpm_eval_joint_t *J = &e->joints[i];
+        if ((rc = plausibility(&c, i, tv[i], ntv, J)) < 0) goto fail;
+        if (isnan(J->ratio)) continue;
+        st[0] += J->trans_mean;
+        sh[0] += J->held_mean;
+        int g = J->dof == 3 ? 1 : J->dof == 1 ? 2 : -1;
+        if (g > 0) {
+            st[g] += J->trans_mean;
+            sh[g] += J->held_mean;
+        }
+    }
+    e->plaus_all = sh[0] > 0 ? st[0] / sh[0] : NAN;
+    e->plaus_3dof = sh[1] > 0 ? st[1] / sh[1] : NAN;
+    e->plaus_1dof = sh[2] > 0 ? st[2] / sh[2] : NAN;
+    rc = 0;
+    *out = e;
+    e = NULL;
+fail:
+    if (tv)
+        for (int i = 0; i < c.nrot; i++) free(tv[i]);
+    free(tv);
+    free(dof);
+    free(c.rd);
+    free(c.srot);
+    free(c.fpos);
+    free(c.contact);
+    free(c.minh);
+    gpm_eval_destroy(e);
+    return rc;
+}
+
+/* ---- output -------------------------------------------------------------------------------- */
+
+static int put_real(gpm_str_t *s, const char *key, double v)
+{
+    if (isnan(v) || isinf(v)) return gpm_str_printf(s, "\t%s=nan", key);
+    return gpm_str_printf(s, "\t%s=%.4f", key, v);
+}
+
+int gpm_eval_line(const gpm_eval_t *e, gpm_str_t *out)
+{
+    int rc = 0;
+    if ((rc = gpm_str_puts(out, "eval")) < 0) return rc;
+    if ((rc = put_real(out, "plaus_all", e->plaus_all)) < 0 || (rc = put_real(out, "plaus_3dof", e->plaus_3dof)) < 0 ||
+        (rc = put_real(out, "plaus_1dof", e->plaus_1dof)) < 0 ||
+        (rc = put_real(out, "seam_vel_ratio", e->seam_vel_ratio)) < 0 ||
+        (rc = put_real(out, "seam_acc_ratio", e->seam_acc_ratio)) < 0 ||
+        (rc = put_real(out, "inner_vel_ratio", e->inner_vel_ratio)) < 0 ||
+        (rc = put_real(out, "inner_acc_ratio", e->inner_acc_ratio)) < 0 ||
+        (rc = gpm_str_printf(out, "\tsmooth_fail=%d", e->smooth_fail)) < 0 ||
+        (rc = put_real(out, "foot_slide_ratio", e->foot_slide_ratio)) < 0 ||
+        (rc = gpm_str_printf(out, "\tpaths=%d", e->npaths)) < 0 || (rc = put_real(out, "mean_len", e->mean_len)) < 0 ||
+        (rc = gpm_str_printf(out, "\tmin_len=%d\tmax_len=%d\n", e->min_len, e->max_len)) < 0)
+        return rc;
+    return 0;
+}
+
+static const char *fmt4(char *buf, size_t n, double v)
+{
+    if (isnan(v) || isinf(v)) snprintf(buf, n, "nan");
+    else snprintf(buf, n, "%.4f", v);
+    return buf;
+}
+
+int gpm_eval_report(const gpm_eval_t *e, const gpm_model_t *m, gpm_str_t *out)
+{
+    char a[32], b[32], c[32], d[32], f[32];
+    int rc;
+#define P(...) do { if ((rc = gpm_str_printf(out, __VA_ARGS__)) < 0) return rc; } while (0)
+    P("# kinematic plausibility: score exp(-posterior variance), transition frames vs held-out frames\n");
+    P("joint\tdof\ttrain\theld\ttrans\tlengthscale\theld_mean\ttrans_mean\tratio\tvel_ref\tacc_ref\n");
+    for (int i = 0; i < e->njoints; i++) {
+        const gpm_eval_joint_t *J = &e->joints[i];
+        char g[32], h[32];
+        P("%s\t%d\t%d\t%d\t%d\t%s\t%s\t%s\t%s\t%s\t%s\n", m->skel->joints[J->joint].name, J->dof, J->ntrain, J->nheld,
+          J->ntrans, fmt4(a, sizeof a, J->lengthscale), fmt4(b, sizeof b, J->held_mean), fmt4(c, sizeof c, J->trans_mean),
+          fmt4(d, sizeof d, J->ratio), fmt4(g, sizeof g, J->vel_ref), fmt4(h, sizeof h, J->acc_ref));
+    }
+    P("plausibility\tall %s\t3-dof %s\t1-dof %s\n", fmt4(a, sizeof a, e->plaus_all), fmt4(b, sizeof b, e->plaus_3dof),
+      fmt4(c, sizeof c, e->plaus_1dof));
+    P("# smoothness: largest ratio of joint angular velocity / acceleration to the source percentile\n");
+    P("path\tfrom\tto\trank\tnodes\ttrans\tseams\tseam_vel\tseam_acc\tinner_vel\tinner_acc\tfoot_speed\tsmooth\n");
+    for (int p = 0; p < e->npaths; p++) {
+        const gpm_eval_path_t *E = &e->paths[p];
+        const char *fa = E->from >= 0 && E->from < m->nseq ? m->seq[E->from].action : "?";
+        const char *ta = E->to >= 0 && E->to < m->nseq ? m->seq[E->to].action : "?";
+        P("%d\t%s\t%s\t%d\t%d\t%d\t%d\t%s\t%s\t%s\t%s\t%s\t%s\n", p, fa, ta, E->rank, E->nnodes, E->ntrans, E->nseams,
+          fmt4(a, sizeof a, E->seam_vel), fmt4(b, sizeof b, E->seam_acc), fmt4(c, sizeof c, E->inner_vel),
+          fmt4(d, sizeof d, E->inner_acc), fmt4(f, sizeof f, E->foot_seam_speed), E->smooth_ok ? "ok" : "FAIL");
+    }
+    P("# foot sliding: contact = within %s units of the clip's lowest foot height and slow; feet:",
+      fmt4(a, sizeof a, e->contact_height_units));
+    for (int k = 0; k < e->nfeet; k++) P(" %s", m->skel->joints[e->feet[k]].name);
+    P("\nfoot_contact_speed\tsource %s\tseams %s\tratio %s (units per frame)\n", fmt4(a, sizeof a, e->source_contact_speed),
+      fmt4(b, sizeof b, e->seam_contact_speed), fmt4(c, sizeof c, e->foot_slide_ratio));
+    P("paths\t%d\tmean length %s\tmin %d\tmax %d\tsmoothness failures %d\n", e->npaths, fmt4(a, sizeof a, e->mean_len),
+      e->min_len, e->max_len, e->smooth_fail);
+#undef P
+    return gpm_eval_line(e, out);
+}

@@ -1,0 +1,249 @@
+#include "export.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "bvh.h"
+#include "fileio.h"
+#include "rotation.h"
+
+/* Sequence holding training row r, or -1. */
+static int seq_of_row(const gpm_model_t *m, int r)
+{
+    for (int s = 0; s < m->nseq; s++)
+        if (r >= m->seq[s].start && r < m->seq[s].start + m->seq[s].nframes) return s;
+    return -1;
+}
+
+/* The pose of refit node r (kept dims): a training row of Y below nbase, else a row of refit.Y. */
+static int node_row(const gpm_model_t *m, int r, const gpm_mat_t **Y)
+{
+    if (r >= 0 && r < m->refit.nbase && r < m->Y.rows) {
+        *Y = &m->Y;
+        return 0;
+    }
+    if (r >= m->refit.nbase && r < m->refit.Y.rows) {
+        *Y = &m->refit.Y;
+        return 0;
+    }
+    return -1;
+}
+
+/* Trajectory joint position and heading of sequence s at frame f, from its own decode. */
+static int seq_state(const gpm_model_t *m, int s, int f, gpm_seq_start_t *st)
+{
+    const gpm_model_seq_t *S = &m->seq[s];
+    gpm_clip_t *c = NULL;
+    int rc = gpm_feature_decode(&m->layout, m->skel, &m->Y, S->start, f + 1, &S->origin, &c);
+    if (rc < 0) return rc;
+    int nj = c->skel->njoints, traj = m->layout.traj_joint;
+    double *pos = gpm_malloc((size_t)nj, 3 * sizeof *pos), *rot = gpm_malloc((size_t)nj, 9 * sizeof *rot);
+    if (!pos || !rot) {
+        free(pos);
+        free(rot);
+        gpm_clip_destroy(c);
+        return GPM_ENOMEM;
+    }
+    gpm_skeleton_fk(c->skel, c->data + (size_t)f * (size_t)c->skel->nchan, pos, rot);
+    int u = m->skel->up, fw = (u + 1) % 3, l = (u + 2) % 3;
+    double ef[3] = {0, 0, 0}, d[3];
+    ef[fw] = 1;
+    gpm_mat3_apply(rot + 9 * traj, ef, d);
+    memcpy(st->pos, pos + 3 * traj, sizeof st->pos);
+    st->heading = atan2(d[l], d[fw]);
+    free(pos);
+    free(rot);
+    gpm_clip_destroy(c);
+    return 0;
+}
+
+int gpm_export_path_clip(const gpm_model_t *m, int p, int lead_in, int lead_out, gpm_clip_t **out,
+                         gpm_export_info_t *info)
+{
+    *out = NULL;
+    if (!m || p < 0 || p >= m->npaths) return gpm_error(GPM_EUSAGE, "export: path %d out of range", p);
+    if (!m->skel || m->layout.nfull == 0)
+        return gpm_error(GPM_EUSAGE, "export: the model has no skeleton and layout, so no BVH can be written");
+    if (m->Y.rows == 0 || m->Y.rows != m->X.rows)
+        return gpm_error(GPM_EUSAGE, "export: the model holds no training poses (Y)");
+    if (lead_in < 0 || lead_out < 0) return gpm_error(GPM_EUSAGE, "export: negative lead-in/out");
+    const gpm_model_path_t *P = &m->paths[p];
+    if (P->nnodes < 1) return gpm_error(GPM_EDATA, "export: path %d has no nodes", p);
+    int r0 = P->nodes[0], r1 = P->nodes[P->nnodes - 1];
+    int s0 = r0 < m->refit.nbase ? seq_of_row(m, r0) : -1, s1 = r1 < m->refit.nbase ? seq_of_row(m, r1) : -1;
+    if (s0 != P->from || s1 != P->to)
+        return gpm_error(GPM_EDATA, "export: path %d (sequence %d -> %d) runs from row %d to row %d, which are "
+                                    "not training rows of those sequences", p, P->from, P->to, r0, r1);
+    const gpm_model_seq_t *A = &m->seq[s0], *B = &m->seq[s1];
+    int f0 = r0 - A->start, f1 = r1 - B->start;
+    int nin = f0 < lead_in ? f0 : lead_in, nout = B->nframes - 1 - f1 < lead_out ? B->nframes - 1 - f1 : lead_out;
+    int total = nin + P->nnodes + nout, D = m->D, rc;
+    gpm_mat_t R = GPM_MAT_INIT;
+    if ((rc = gpm_mat_init(&R, total, D)) < 0) return rc;
+    int t = 0;
+    for (int k = 0; k < nin; k++, t++)
+        for (int d = 0; d < D; d++) GPM_AT(&R, t, d) = GPM_AT(&m->Y, A->start + f0 - nin + k, d);
+    for (int k = 0; k < P->nnodes; k++, t++) {
+        const gpm_mat_t *Y = NULL;
+        if (node_row(m, P->nodes[k], &Y) < 0 || Y->cols != D) {
+            gpm_mat_destroy(&R);
+            return gpm_error(GPM_EDATA, "export: path %d node %d (%d) outside the refit set of %d rows", p, k,
+                             P->nodes[k], m->refit.Y.rows);
+        }
+        for (int d = 0; d < D; d++) GPM_AT(&R, t, d) = GPM_AT(Y, P->nodes[k], d);
+    }
+    for (int k = 0; k < nout; k++, t++)
+        for (int d = 0; d < D; d++) GPM_AT(&R, t, d) = GPM_AT(&m->Y, B->start + f1 + 1 + k, d);
+    gpm_seq_start_t st;
+    if ((rc = seq_state(m, s0, f0 - nin, &st)) < 0 ||
+        (rc = gpm_feature_decode(&m->layout, m->skel, &R, 0, total, &st, out)) < 0) {
+        gpm_mat_destroy(&R);
+        return gpm_error_wrap(rc, "export: path %d", p);
+    }
+    gpm_mat_destroy(&R);
+    if (info) {
+        info->source_seq = s0;
+        info->source_frame = f0;
+        info->target_seq = s1;
+        info->target_frame = f1;
+        info->lead_in = nin;
+        info->path_frames = P->nnodes;
+        info->lead_out = nout;
+    }
+    return 0;
+}
+
+static int put_label(char *buf, size_t size, size_t *n, const char *s)
+{
+    for (; *s; s++) {
+        unsigned char c = (unsigned char)*s;
+        int ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
+                 c == '_' || c == '+' || c == '-';
+        if (*n + 1 >= size) return -1;
+        buf[(*n)++] = ok ? (char)c : '_';
+    }
+    buf[*n] = '\0';
+    return 0;
+}
+
+int gpm_export_clip_name(const gpm_model_t *m, int p, char *buf, size_t size)
+{
+    if (!m || p < 0 || p >= m->npaths || size == 0) return gpm_error(GPM_EUSAGE, "export: path %d out of range", p);
+    const gpm_model_path_t *P = &m->paths[p];
+    if (P->from < 0 || P->from >= m->nseq || P->to < 0 || P->to >= m->nseq)
+        return gpm_error(GPM_EUSAGE, "export: path %d: sequence out of range", p);
+    size_t n = 0;
+    char tail[32];
+    snprintf(tail, sizeof tail, "-%d.bvh", P->rank + 1);
+    if (put_label(buf, size, &n, m->seq[P->from].action) < 0 || put_label(buf, size, &n, "-") < 0 ||
+        put_label(buf, size, &n, m->seq[P->to].action) < 0 || n + strlen(tail) + 1 > size)
+        return gpm_error(GPM_EUSAGE, "export: clip name of path %d does not fit %zu bytes", p, size);
+    memcpy(buf + n, tail, strlen(tail) + 1);
+    return 0;
+}
+
+/* mkdir -p */
+static int make_dirs(const char *dir)
+{
+    char *tmp = gpm_strdup(dir);
+    if (!tmp) return GPM_ENOMEM;
+    size_t n = strlen(tmp);
+    for (size_t k = 1; k <= n; k++) {
+        if (tmp[k] != '/' && tmp[k] != '\0') continue;
+        char save = tmp[k];
+        tmp[k] = '\0';
+        struct stat sb;
+        if (stat(tmp, &sb) != 0) {
+            if (mkdir(tmp, 0777) != 0 && errno != EEXIST) {
+                int e = errno;
+                gpm_error(GPM_EIO, "%s: cannot create folder: %s", tmp, strerror(e));
+                free(tmp);
+                return GPM_EIO;
+            }
+        } else if (!S_ISDIR(sb.st_mode)) {
+            gpm_error(GPM_EIO, "%s: exists and is not a folder", tmp);
+            free(tmp);
+            return GPM_EIO;
+        }
+        tmp[k] = save;
+    }
+    free(tmp);
+    return 0;
+}
+
+/* Row f of sequence S as a 1-based frame of its source clip: proportional over the recorded range
+ * (exact when the rows are the frames first..last; resampled sequences map by time). */
+static int clip_frame(const gpm_model_seq_t *S, int f)
+{
+    if (S->first < 1 || S->last < S->first || S->nframes < 2) return f + 1;
+    return S->first + (int)lround((double)f * (S->last - S->first) / (S->nframes - 1));
+}
+
+static int tsv_safe(const char *s) { return !strpbrk(s, "\t\r\n"); }
+
+#define PUT(expr) do { if ((rc = (expr)) < 0) goto done; } while (0)
+
+int gpm_stage_export(const gpm_model_t *m, const gpm_pipeline_opts_t *o, const char *outdir,
+                     const char *index_path)
+{
+    if (!m || !o || !outdir || !*outdir || !index_path || !*index_path)
+        return gpm_error(GPM_EUSAGE, "export: model, options, output folder and index path are needed");
+    if (m->stage != GPM_STAGE_REFIT)
+        return gpm_error(GPM_EUSAGE, "export: the model is at stage %s, expected refit",
+                         gpm_model_stage_name(m->stage) ? gpm_model_stage_name(m->stage) : "?");
+    if (!m->skel || m->layout.nfull == 0)
+        return gpm_error(GPM_EUSAGE, "export: the model has no skeleton and layout, so no BVH can be written");
+    int rc = make_dirs(outdir);
+    if (rc < 0) return rc;
+    gpm_str_t idx = GPM_STR_INIT;
+    char *path = NULL;
+    char (*names)[256] = gpm_calloc((size_t)m->npaths + 1, sizeof *names);
+    size_t dl = strlen(outdir), cap = dl + 2 + sizeof *names;
+    gpm_clip_t *clip = NULL;
+    if (!names || !(path = gpm_malloc(cap, 1))) {
+        rc = GPM_ENOMEM;
+        goto done;
+    }
+    PUT(gpm_str_puts(&idx, "clip\tfrom\tto\trank\tsource_seq\tsource_frame\ttarget_seq\ttarget_frame\tcost\t"
+                           "lead_in\tpath_frames\tlead_out\n"));
+    if (m->npaths == 0) gpm_log(GPM_LOG_WARN, "export: the model keeps no paths: the index lists no clips");
+    for (int p = 0; p < m->npaths; p++) {
+        const gpm_model_path_t *P = &m->paths[p];
+        PUT(gpm_export_clip_name(m, p, names[p], sizeof *names));
+        for (int k = 0; k < p; k++)
+            if (strcmp(names[k], names[p]) == 0) {
+                rc = gpm_error(GPM_EDATA, "export: paths %d and %d would both be written as %s", k, p, names[p]);
+                goto done;
+            }
+        if (!tsv_safe(m->seq[P->from].action) || !tsv_safe(m->seq[P->to].action)) {
+            rc = gpm_error(GPM_EDATA, "export: path %d: an action label holds a tab or line break", p);
+            goto done;
+        }
+        gpm_export_info_t in;
+        PUT(gpm_export_path_clip(m, p, o->lead_in, o->lead_out, &clip, &in));
+        snprintf(path, cap, "%s%s%s", outdir, outdir[dl - 1] == '/' ? "" : "/", names[p]);
+        PUT(gpm_bvh_save(path, clip, NULL));
+        gpm_clip_destroy(clip);
+        clip = NULL;
+        const gpm_model_seq_t *A = &m->seq[in.source_seq], *B = &m->seq[in.target_seq];
+        int sf = clip_frame(A, in.source_frame), tf = clip_frame(B, in.target_frame);
+        PUT(gpm_str_printf(&idx, "%s\t%s\t%s\t%d\t%d\t%d\t%d\t%d\t", names[p], A->action, B->action, P->rank + 1,
+                           in.source_seq, sf, in.target_seq, tf));
+        PUT(gpm_str_putd(&idx, P->cost));
+        PUT(gpm_str_printf(&idx, "\t%d\t%d\t%d\n", in.lead_in, in.path_frames, in.lead_out));
+        gpm_log(GPM_LOG_INFO, "export: %s: %d + %d + %d frames", path, in.lead_in, in.path_frames, in.lead_out);
+    }
+    PUT(gpm_file_save(index_path, idx.s, idx.l));
+    gpm_log(GPM_LOG_INFO, "export: %d clips into %s, index %s", m->npaths, outdir, index_path);
+    rc = 0;
+done:
+    gpm_clip_destroy(clip);
+    gpm_str_free(&idx);
+    free(path);
+    free(names);
+    return rc;
+}

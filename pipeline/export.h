@@ -1,0 +1,44 @@
+/* export.h: the export stage: one BVH per kept path plus a TSV index (GPMGM Sec. 6).
+ *
+ * Each clip is one continuous take: the source sequence's lead_in frames just before the path's
+ * first node (a training row of the source sequence), the path's poses (one frame per node; a node
+ * below refit.nbase is a training row of Y, above it a row of refit.Y), then the target sequence's
+ * lead_out frames just after the path's last node (a training row of the target sequence); lead-in
+ * and lead-out are shortened where the sequence ends, never padded. The rows are decoded as ONE
+ * sequence by gpm_feature_decode, placed where the source sequence's own trajectory (decoded from
+ * its origin) is at the clip's first frame, so the root trajectory is continuous through both
+ * seams and the lead-in is exactly the source motion. The frame rate is the layout's.
+ *
+ * Name: <from>-<to>-<k>.bvh with the action labels of the path's sequences (characters other
+ * than letters, digits and ._+- replaced by '_') and k = rank + 1; two paths giving the same name
+ * is an error. The index, written after every clip with gpm_file_save, is tab-separated with the
+ * header line
+ *   clip from to rank source_seq source_frame target_seq target_frame cost lead_in path_frames lead_out
+ * where clip is the file name (relative to outdir), rank is k, *_seq are 0-based sequence indices,
+ * source_frame / target_frame are the path's first / last node as 1-based frames of the source
+ * clip: first + round(row * (last - first) / (nframes - 1)) over the sequence's recorded frame
+ * range (exactly first + row when the rows are those frames; by time when the fit resampled), or
+ * row + 1 when no range is recorded; cost is the path cost (round-trip number) and the
+ * last three are the frame counts of the three parts. */
+#ifndef GPM_EXPORT_H
+#define GPM_EXPORT_H
+
+#include "pipeline.h"
+
+typedef struct {
+    int source_seq, source_frame; /* sequence and 0-based frame of the path's first node */
+    int target_seq, target_frame; /* ... of its last node */
+    int lead_in, path_frames, lead_out;
+} gpm_export_info_t;
+
+/* The clip of path p of m (stage REFIT, with skeleton and layout): *out is new (free with
+ * gpm_clip_destroy), info (may be NULL) says what went in. Returns 0, GPM_EUSAGE (no skeleton or
+ * layout, p out of range), GPM_EDATA (a node outside the refit set, a path not starting/ending in
+ * its sequences), GPM_ENOMEM. */
+int gpm_export_path_clip(const gpm_model_t *m, int p, int lead_in, int lead_out, gpm_clip_t **out,
+                         gpm_export_info_t *info) GPM_RESULT_USED;
+
+/* The file name of path p ("walk-jog-1.bvh") into buf. 0, or GPM_EUSAGE when it does not fit. */
+int gpm_export_clip_name(const gpm_model_t *m, int p, char *buf, size_t size) GPM_RESULT_USED;
+
+#endif

@@ -1,0 +1,100 @@
+# gpmgm.mk: the GPMGM pipeline as make targets, one per stage, for a Makefile to include.
+#
+#   ACTIONS = actions.txt          # one `LABEL PATH[:FIRST-LAST]` a line, '#' comments,
+#   OUT     = out                  #   paths relative to the actions file's folder
+#   include /path/to/gpmgm/pipeline/gpmgm.mk
+#   all: gpmgm-all
+#
+# Targets (each stage reads the previous stage's model and writes its own):
+#   $(OUT)/fit.xml          fit: every clip of $(ACTIONS); depends on the actions file and each clip
+#   $(OUT)/endpoints.xml  $(OUT)/constrain.xml  $(OUT)/interpolate.xml  $(OUT)/project.xml
+#   $(OUT)/graph.xml      $(OUT)/prune.xml      $(OUT)/refit.xml (= $(GPMGM_MODEL), the final model)
+#   $(OUT)/clips/index.tsv  export: one BVH per kept transition in $(OUT)/clips/, the index last
+#   gpmgm-all               (phony) the final model and the transition clips
+#   gpmgm-clean             (phony) remove $(OUT)'s stage files and clips
+#
+# Only what changed rebuilds: touching a clip or the actions file reruns everything from fit,
+# touching $(OUT)/project.xml reruns graph, prune, refit and export. Every output is written
+# atomically by gpmgm (temp file + rename), so an interrupted or failed stage leaves no partial
+# target and the next `make` resumes there; `make -j` is safe (one rule per output file).
+# Changing flags does not rebuild by itself: use `make -B` or remove the stage's file.
+#
+# Variables (set them before the include or on the command line: OUT and ACTIONS name targets
+# and prerequisites, which make expands as it reads the rules):
+#   GPMGM        the gpmgm binary [gpmgm]
+#   ACTIONS      the actions file [actions.txt]
+#   OUT          output folder [gpmgm-out]
+#   RUN          launcher put in front of every stage command [empty: run here]. Each stage is one
+#                process that reads and writes files only, so it can run as a cluster job when one
+#                machine is not enough, e.g. under Slurm (srun blocks until the job ends, so make's
+#                dependency order and -j hold):
+#                    make RUN='srun -N1 -n1 --mem=16G' -j8 gpmgm-all
+#                $(OUT) and the clips must then be on a file system the nodes share.
+#   GPMGM_FLAGS  options given to every stage (every stage command accepts every pipeline option,
+#                see `gpmgm help build`), e.g. GPMGM_FLAGS = --threads 4 -S 20
+#   GPMGM_FIT_FLAGS GPMGM_ENDPOINTS_FLAGS GPMGM_CONSTRAIN_FLAGS GPMGM_INTERPOLATE_FLAGS
+#   GPMGM_PROJECT_FLAGS GPMGM_GRAPH_FLAGS GPMGM_PRUNE_FLAGS GPMGM_REFIT_FLAGS GPMGM_EXPORT_FLAGS
+#                per-stage options, after GPMGM_FLAGS, e.g. GPMGM_FIT_FLAGS = --iters 100 --fps 30
+#   GPMGM_DEPS   extra prerequisites of every stage [empty]; set it to $(GPMGM) to rerun the
+#                pipeline when the binary is rebuilt
+# Clip paths may not contain blanks, colons before a range, or make's special characters.
+
+GPMGM ?= gpmgm
+ACTIONS ?= actions.txt
+OUT ?= gpmgm-out
+RUN ?=
+GPMGM_FLAGS ?=
+GPMGM_FIT_FLAGS ?=
+GPMGM_ENDPOINTS_FLAGS ?=
+GPMGM_CONSTRAIN_FLAGS ?=
+GPMGM_INTERPOLATE_FLAGS ?=
+GPMGM_PROJECT_FLAGS ?=
+GPMGM_GRAPH_FLAGS ?=
+GPMGM_PRUNE_FLAGS ?=
+GPMGM_REFIT_FLAGS ?=
+GPMGM_EXPORT_FLAGS ?=
+GPMGM_DEPS ?=
+
+GPMGM_MODEL = $(OUT)/refit.xml
+GPMGM_INDEX = $(OUT)/clips/index.tsv
+
+# The clip files the actions file names (range suffix dropped, made relative to its folder), read
+# at every make run, so an edited actions file is tracked (it is a prerequisite of fit.xml too).
+# (A '#' written as \# in an assignment reads the same in every GNU make version.)
+gpmgm_hash := \#
+GPMGM_CLIPS := $(shell d=$$(dirname '$(ACTIONS)'); \
+    sed -e 's/$(gpmgm_hash).*//' '$(ACTIONS)' 2>/dev/null | \
+    awk -v d="$$d" 'NF >= 2 { p = $$2; sub(/:[0-9]+(-[0-9]*)?$$/, "", p); \
+        if (substr(p, 1, 1) != "/" && d != ".") p = d "/" p; print p }')
+
+GPMGM_STAGE_FILES = $(addprefix $(OUT)/,fit.xml endpoints.xml constrain.xml interpolate.xml \
+    project.xml graph.xml prune.xml refit.xml)
+
+.PHONY: gpmgm-all gpmgm-clean
+gpmgm-all: $(GPMGM_MODEL) $(GPMGM_INDEX)
+
+$(OUT)/.dir:
+	@mkdir -p $(@D) && touch $@
+
+$(OUT)/fit.xml: $(ACTIONS) $(GPMGM_CLIPS) $(GPMGM_DEPS) | $(OUT)/.dir
+	$(RUN) $(GPMGM) fit --actions $(ACTIONS) $(GPMGM_FLAGS) $(GPMGM_FIT_FLAGS) -o $@
+$(OUT)/endpoints.xml: $(OUT)/fit.xml $(GPMGM_DEPS)
+	$(RUN) $(GPMGM) endpoints $< $(GPMGM_FLAGS) $(GPMGM_ENDPOINTS_FLAGS) -o $@
+$(OUT)/constrain.xml: $(OUT)/endpoints.xml $(GPMGM_DEPS)
+	$(RUN) $(GPMGM) constrain $< $(GPMGM_FLAGS) $(GPMGM_CONSTRAIN_FLAGS) -o $@
+$(OUT)/interpolate.xml: $(OUT)/constrain.xml $(GPMGM_DEPS)
+	$(RUN) $(GPMGM) interpolate $< $(GPMGM_FLAGS) $(GPMGM_INTERPOLATE_FLAGS) -o $@
+$(OUT)/project.xml: $(OUT)/interpolate.xml $(GPMGM_DEPS)
+	$(RUN) $(GPMGM) project $< $(GPMGM_FLAGS) $(GPMGM_PROJECT_FLAGS) -o $@
+$(OUT)/graph.xml: $(OUT)/project.xml $(GPMGM_DEPS)
+	$(RUN) $(GPMGM) graph $< $(GPMGM_FLAGS) $(GPMGM_GRAPH_FLAGS) -o $@
+$(OUT)/prune.xml: $(OUT)/graph.xml $(GPMGM_DEPS)
+	$(RUN) $(GPMGM) prune $< $(GPMGM_FLAGS) $(GPMGM_PRUNE_FLAGS) -o $@
+$(OUT)/refit.xml: $(OUT)/prune.xml $(GPMGM_DEPS)
+	$(RUN) $(GPMGM) refit $< $(GPMGM_FLAGS) $(GPMGM_REFIT_FLAGS) -o $@
+$(OUT)/clips/index.tsv: $(OUT)/refit.xml $(GPMGM_DEPS)
+	$(RUN) $(GPMGM) export $< $(GPMGM_FLAGS) $(GPMGM_EXPORT_FLAGS) -d $(@D) -o $@
+
+gpmgm-clean:
+	rm -f $(GPMGM_STAGE_FILES) $(OUT)/.dir
+	rm -rf $(OUT)/clips

@@ -1,0 +1,641 @@
+/* graph_stage.c: the graph stage, GPMGM eq. (2) and the observation-space baseline (see
+ * graph_stage.h for the exact definitions). */
+#include "graph_stage.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "gp.h"
+#include "prior.h"
+
+int gpm_stage_seq_actions(const gpm_model_t *m, int *act)
+{
+    int nact = 0;
+    for (int s = 0; s < m->nseq; s++) {
+        if (!m->seq[s].action) return gpm_error(GPM_EDATA, "sequence %d has no action label", s);
+        act[s] = -1;
+        for (int t = 0; t < s && act[s] < 0; t++)
+            if (strcmp(m->seq[t].action, m->seq[s].action) == 0) act[s] = act[t];
+        if (act[s] < 0) act[s] = nact++;
+    }
+    return nact;
+}
+
+int gpm_stage_augmented_points(const gpm_model_t *m, gpm_mat_t *P)
+{
+    const int N = m->X.rows, q = m->X.cols;
+    size_t M = (size_t)N;
+    *P = (gpm_mat_t)GPM_MAT_INIT;
+    for (int c = 0; c < m->ncandidates; c++) {
+        const gpm_model_candidate_t *C = &m->candidates[c];
+        if (C->latent.rows != C->length || (C->length > 0 && C->latent.cols != q))
+            return gpm_error(GPM_EDATA, "candidate %d: latent %d x %d, expected %d x %d (run the project stage)",
+                             c, C->latent.rows, C->latent.cols, C->length, q);
+        M += (size_t)C->length;
+    }
+    if (M > 100000000) return gpm_error(GPM_ENOMEM, "augmented latent set of %zu points", M);
+    int rc = gpm_mat_init(P, (int)M, q);
+    if (rc < 0) return rc;
+    for (int d = 0; d < q; d++) {
+        int r = 0;
+        for (int i = 0; i < N; i++) GPM_AT(P, r++, d) = GPM_AT(&m->X, i, d);
+        for (int c = 0; c < m->ncandidates; c++)
+            for (int i = 0; i < m->candidates[c].length; i++)
+                GPM_AT(P, r++, d) = GPM_AT(&m->candidates[c].latent, i, d);
+    }
+    return 0;
+}
+
+/* Frames [f-S, f+S] of sequence s clipped to it, as rows of X: [*r0, *r1). */
+static void window_rows(const gpm_model_t *m, int s, int f, int S, int *r0, int *r1)
+{
+    int lo = f - S < 0 ? 0 : f - S;
+    int hi = f + S > m->seq[s].nframes - 1 ? m->seq[s].nframes - 1 : f + S;
+    *r0 = m->seq[s].start + lo;
+    *r1 = m->seq[s].start + hi + 1;
+    if (*r1 < *r0) *r1 = *r0;
+}
+
+int gpm_stage_sample_rows(const gpm_model_t *m, int S, int **rows, int *n)
+{
+    const int N = m->X.rows;
+    unsigned char *mark = gpm_calloc((size_t)N + 1, 1);
+    *rows = NULL;
+    *n = 0;
+    if (!mark) return GPM_ENOMEM;
+    for (int e = 0; e < m->nendpoints; e++) {
+        const gpm_model_endpoint_t *E = &m->endpoints[e];
+        int r0, r1;
+        window_rows(m, E->a, E->i, S, &r0, &r1);
+        for (int r = r0; r < r1; r++) mark[r] = 1;
+        window_rows(m, E->b, E->j, S, &r0, &r1);
+        for (int r = r0; r < r1; r++) mark[r] = 1;
+    }
+    int cnt = 0;
+    for (int r = 0; r < N; r++) cnt += mark[r];
+    int *out = gpm_malloc((size_t)cnt + 1, sizeof(int));
+    if (!out) {
+        free(mark);
+        return GPM_ENOMEM;
+    }
+    cnt = 0;
+    for (int r = 0; r < N; r++)
+        if (mark[r]) out[cnt++] = r;
+    free(mark);
+    *rows = out;
+    *n = cnt;
+    return 0;
+}
+
+int gpm_stage_graph_variance(const gpm_model_t *m, int S, const gpm_mat_t *P, double *sigma2)
+{
+    int *rows = NULL, n = 0, rc;
+    gpm_mat_t XS = GPM_MAT_INIT, YS = GPM_MAT_INIT, mean = GPM_MAT_INIT;
+    gpm_gp_t *gp = NULL;
+    double *mu = NULL;
+    if (m->Y.rows != m->X.rows || m->Y.cols < 1)
+        return gpm_error(GPM_EUSAGE, "graph: the model holds no training poses (Y), the variance over S needs them");
+    if (P->cols != m->X.cols)
+        return gpm_error(GPM_EUSAGE, "graph: points have %d columns, X has %d", P->cols, m->X.cols);
+    if ((rc = gpm_stage_sample_rows(m, S, &rows, &n)) < 0) return rc;
+    if (n == 0) {
+        for (int r = 0; r < P->rows; r++) sigma2[r] = m->theta[1];
+        free(rows);
+        return 0;
+    }
+    rc = GPM_ENOMEM;
+    if (!(mu = gpm_malloc((size_t)m->Y.cols, sizeof(double)))) goto done;
+    gpm_model_pose_mean(&m->Y, mu);
+    if ((rc = gpm_mat_init(&XS, n, m->X.cols)) < 0 || (rc = gpm_mat_init(&YS, n, m->Y.cols)) < 0) goto done;
+    for (int k = 0; k < n; k++) {
+        for (int d = 0; d < m->X.cols; d++) GPM_AT(&XS, k, d) = GPM_AT(&m->X, rows[k], d);
+        for (int d = 0; d < m->Y.cols; d++) GPM_AT(&YS, k, d) = GPM_AT(&m->Y, rows[k], d) - mu[d];
+    }
+    gpm_kernel_t k = {GPM_KERNEL_RBF, {m->theta[0], m->theta[1], m->theta[2], 0}};
+    if ((rc = gpm_gp_init(&gp, &k, &XS, &YS)) < 0) goto done;
+    rc = gpm_gp_predict(gp, P, &mean, sigma2);
+done:
+    if (rc < 0) gpm_error_wrap(rc, "graph: GP variance over the %d samples of S", n);
+    gpm_gp_destroy(gp);
+    gpm_mat_destroy(&mean);
+    gpm_mat_destroy(&XS);
+    gpm_mat_destroy(&YS);
+    free(mu);
+    free(rows);
+    return rc;
+}
+
+int gpm_pointcloud_distance(const double *p, const double *q, int n, int up, double *d)
+{
+    if (up < 0 || up > 2 || n < 0) return gpm_error(GPM_EUSAGE, "point cloud: up axis %d, %d points", up, n);
+    *d = 0;
+    if (n == 0) return 0;
+    const int f = (up + 1) % 3, l = (up + 2) % 3;
+    double pf = 0, pl = 0, qf = 0, ql = 0;
+    for (int k = 0; k < n; k++) {
+        pf += p[3 * k + f];
+        pl += p[3 * k + l];
+        qf += q[3 * k + f];
+        ql += q[3 * k + l];
+    }
+    pf /= n, pl /= n, qf /= n, ql /= n;
+    /* centred planar coordinates a (of p) and b (of q): rotating b by theta gives
+     * a.Rb = cos(theta) C + sin(theta) S, maximal at sqrt(C^2 + S^2) */
+    double sq = 0, C = 0, S = 0, h = 0;
+    for (int k = 0; k < n; k++) {
+        double a1 = p[3 * k + f] - pf, a2 = p[3 * k + l] - pl;
+        double b1 = q[3 * k + f] - qf, b2 = q[3 * k + l] - ql;
+        double du = p[3 * k + up] - q[3 * k + up];
+        h += du * du;
+        sq += a1 * a1 + a2 * a2 + b1 * b1 + b2 * b2;
+        C += a1 * b1 + a2 * b2;
+        S += a2 * b1 - a1 * b2;
+    }
+    double v = (h + sq - 2 * sqrt(C * C + S * S)) / n;
+    *d = v > 0 ? v : 0; /* rounding can leave a tiny negative for congruent clouds */
+    return 0;
+}
+
+/* World joint positions (njoints x 3 per frame) of rows r0 .. r0+nr-1 of Y, placed at the origin. */
+static int window_cloud(const gpm_model_t *m, const gpm_mat_t *Y, int r0, int nr, double **out)
+{
+    gpm_clip_t *clip = NULL;
+    gpm_seq_start_t st;
+    memset(&st, 0, sizeof st);
+    *out = NULL;
+    int rc = gpm_feature_decode(&m->layout, m->skel, Y, r0, nr, &st, &clip);
+    if (rc < 0) return rc;
+    int nj = clip->skel->njoints;
+    double *pos = gpm_malloc((size_t)nr * (size_t)nj * 3 + 1, sizeof(double));
+    if (!pos) {
+        gpm_clip_destroy(clip);
+        return GPM_ENOMEM;
+    }
+    for (int t = 0; t < nr; t++)
+        gpm_skeleton_fk(clip->skel, clip->data + (size_t)t * (size_t)clip->skel->nchan,
+                        pos + (size_t)t * (size_t)nj * 3, NULL);
+    gpm_clip_destroy(clip);
+    *out = pos;
+    return nj;
+}
+
+int gpm_stage_seam_cost(const gpm_model_t *m, const gpm_mat_t *P, int p, const gpm_mat_t *Q, int q,
+                        int w, double *cost)
+{
+    *cost = INFINITY;
+    if (P->cols != Q->cols || p < 0 || p >= P->rows || q < 0 || q >= Q->rows || w < 1)
+        return gpm_error(GPM_EUSAGE, "seam: rows %d of %d and %d of %d, window %d", p, P->rows, q,
+                         Q->rows, w);
+    /* t runs over [t0, t1] with P[p+1+t] and Q[q+t] both present */
+    int t0 = -w, t1 = w - 1;
+    if (p + 1 + t0 < 0) t0 = -(p + 1);
+    if (q + t0 < 0) t0 = -q;
+    if (p + 1 + t1 > P->rows - 1) t1 = P->rows - 2 - p;
+    if (q + t1 > Q->rows - 1) t1 = Q->rows - 1 - q;
+    int pa = p + 1 + t0, qa = q + t0, n = t1 - t0 + 1;
+    if (n < 1) { /* no overlap: compare the two seam poses themselves */
+        pa = p;
+        qa = q;
+        n = 1;
+    }
+    if (!m->skel || m->layout.nfull == 0) {
+        double s = 0;
+        for (int t = 0; t < n; t++)
+            for (int d = 0; d < P->cols; d++) {
+                double df = GPM_AT(P, pa + t, d) - GPM_AT(Q, qa + t, d);
+                s += df * df;
+            }
+        *cost = s / n;
+        return 0;
+    }
+    double *cp = NULL, *cq = NULL;
+    int rc, nj = window_cloud(m, P, pa, n, &cp);
+    if (nj < 0) return nj;
+    if ((rc = window_cloud(m, Q, qa, n, &cq)) < 0) {
+        free(cp);
+        return rc;
+    }
+    rc = gpm_pointcloud_distance(cp, cq, n * nj, m->skel->up, cost);
+    free(cp);
+    free(cq);
+    return rc;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+
+typedef struct {
+    gpm_model_path_t *a;
+    size_t n, cap;
+} pathvec_t;
+
+static void pathvec_free(pathvec_t *v)
+{
+    for (size_t k = 0; k < v->n; k++) {
+        free(v->a[k].nodes);
+        gpm_mat_destroy(&v->a[k].points);
+    }
+    free(v->a);
+    v->a = NULL;
+    v->n = v->cap = 0;
+}
+
+/* Append a path over P's rows nodes[0..nn-1] (copied). */
+static int pathvec_push(pathvec_t *v, const gpm_mat_t *P, int from, int to, double cost,
+                        const int *nodes, int nn)
+{
+    if (v->n == v->cap) {
+        size_t nc = v->cap ? 2 * v->cap : 32;
+        gpm_model_path_t *t = gpm_realloc(v->a, nc, sizeof *t);
+        if (!t) return GPM_ENOMEM;
+        v->a = t;
+        v->cap = nc;
+    }
+    gpm_model_path_t *r = &v->a[v->n];
+    memset(r, 0, sizeof *r);
+    r->from = from;
+    r->to = to;
+    r->cost = cost;
+    r->nnodes = nn;
+    if (!(r->nodes = gpm_malloc((size_t)nn + 1, sizeof(int)))) return GPM_ENOMEM;
+    memcpy(r->nodes, nodes, (size_t)nn * sizeof(int));
+    int rc = gpm_mat_init(&r->points, nn, P->cols);
+    if (rc < 0) {
+        free(r->nodes);
+        return rc;
+    }
+    for (int d = 0; d < P->cols; d++)
+        for (int k = 0; k < nn; k++) GPM_AT(&r->points, k, d) = GPM_AT(P, nodes[k], d);
+    v->n++;
+    return 0;
+}
+
+static int first_node(const gpm_model_path_t *p) { return p->nnodes ? p->nodes[0] : -1; }
+static int last_node(const gpm_model_path_t *p) { return p->nnodes ? p->nodes[p->nnodes - 1] : -1; }
+
+/* (from, to, cost, start, end) with the position as the last key (qsort is not stable). */
+typedef struct {
+    const gpm_model_path_t *a;
+    size_t idx;
+} pref_t;
+
+static int cmp_pref(const void *xa, const void *xb)
+{
+    const pref_t *ra = xa, *rb = xb;
+    const gpm_model_path_t *a = &ra->a[ra->idx], *b = &rb->a[rb->idx];
+    if (a->from != b->from) return a->from < b->from ? -1 : 1;
+    if (a->to != b->to) return a->to < b->to ? -1 : 1;
+    if (a->cost != b->cost) return a->cost < b->cost ? -1 : 1;
+    if (first_node(a) != first_node(b)) return first_node(a) < first_node(b) ? -1 : 1;
+    if (last_node(a) != last_node(b)) return last_node(a) < last_node(b) ? -1 : 1;
+    return (ra->idx > rb->idx) - (ra->idx < rb->idx);
+}
+
+/* Sort v by (from, to, cost, start, end, position) and number the ranks within (from, to). */
+static int sort_and_rank(pathvec_t *v)
+{
+    if (v->n == 0) return 0;
+    pref_t *r = gpm_malloc(v->n, sizeof *r);
+    gpm_model_path_t *o = gpm_malloc(v->n, sizeof *o);
+    if (!r || !o) {
+        free(r);
+        free(o);
+        return GPM_ENOMEM;
+    }
+    for (size_t k = 0; k < v->n; k++) r[k] = (pref_t){v->a, k};
+    qsort(r, v->n, sizeof *r, cmp_pref);
+    for (size_t k = 0; k < v->n; k++) o[k] = v->a[r[k].idx];
+    for (size_t k = 0; k < v->n; k++)
+        o[k].rank = (k > 0 && o[k].from == o[k - 1].from && o[k].to == o[k - 1].to) ? o[k - 1].rank + 1 : 0;
+    free(r);
+    free(v->a);
+    v->a = o;
+    v->cap = v->n;
+    return 0;
+}
+
+/* Move v into m->paths (replacing any) and raise the stage. */
+static void paths_install(gpm_model_t *m, pathvec_t *v, gpm_stage_t stage)
+{
+    for (int k = 0; k < m->npaths; k++) {
+        free(m->paths[k].nodes);
+        gpm_mat_destroy(&m->paths[k].points);
+    }
+    free(m->paths);
+    m->paths = v->n ? v->a : NULL;
+    m->npaths = (int)v->n;
+    if (!v->n) free(v->a);
+    v->a = NULL;
+    v->n = v->cap = 0;
+    m->stage = stage;
+}
+
+/* Search result order within one end point: (cost, start, end). */
+static int cmp_mpath(const void *xa, const void *xb)
+{
+    const gpm_mgraph_path_t *a = *(const gpm_mgraph_path_t *const *)xa, *b = *(const gpm_mgraph_path_t *const *)xb;
+    if (a->cost != b->cost) return a->cost < b->cost ? -1 : 1;
+    if (a->start != b->start) return a->start < b->start ? -1 : 1;
+    return (a->end > b->end) - (a->end < b->end);
+}
+
+/* First augmented id of each candidate's points (ncandidates values). */
+static int *candidate_offsets(const gpm_model_t *m)
+{
+    int *off = gpm_malloc((size_t)m->ncandidates + 1, sizeof(int));
+    if (!off) return NULL;
+    int r = m->X.rows;
+    for (int c = 0; c < m->ncandidates; c++) {
+        off[c] = r;
+        r += m->candidates[c].length;
+    }
+    return off;
+}
+
+/* The sample rows a path through candidate c leaves from and enters (graph_stage.h): frame
+ * fa - 1 of the source sequence and fb + 1 of the target, where the candidate's first pose is
+ * frame fa = i + from_offset and its last is fb = j + to_offset (interpolate.h); fa or fb itself
+ * when the neighbour is outside the sequence or the S window. -1 when fa or fb is outside its
+ * sequence. */
+static void candidate_ends(const gpm_model_t *m, int c, int S, int *src, int *dst)
+{
+    const gpm_model_candidate_t *C = &m->candidates[c];
+    const gpm_model_endpoint_t *E = &m->endpoints[C->endpoint];
+    int fa = E->i + C->from_offset, fb = E->j + C->to_offset;
+    int na = m->seq[E->a].nframes, nb = m->seq[E->b].nframes;
+    *src = *dst = -1;
+    if (fa < 0 || fa >= na || fb < 0 || fb >= nb) return;
+    if (fa - 1 >= 0 && fa - 1 >= E->i - S) fa--;
+    if (fb + 1 < nb && fb + 1 <= E->j + S) fb++;
+    *src = m->seq[E->a].start + fa;
+    *dst = m->seq[E->b].start + fb;
+}
+
+static int graph_gpmgm(gpm_model_t *m, const gpm_pipeline_opts_t *o, const gpm_mat_t *P, pathvec_t *out)
+{
+    const int S = o->S, N = m->X.rows;
+    double *sigma2 = NULL;
+    int *extra = NULL, *off = NULL, *ends = NULL, rc;
+    unsigned char *is_start = NULL, *is_end = NULL;
+    size_t nx = 0, nall = 0, capall = 0;
+    gpm_mgraph_t *mg = NULL;
+    gpm_mgraph_path_t *res = NULL, *all = NULL;
+    const gpm_mgraph_path_t **ord = NULL;
+    size_t nres = 0;
+
+    rc = GPM_ENOMEM;
+    size_t maxx = (size_t)P->rows + 2 * (size_t)m->ncandidates + 1;
+    sigma2 = gpm_malloc((size_t)P->rows + 1, sizeof(double));
+    extra = gpm_malloc(2 * maxx, sizeof(int));
+    off = candidate_offsets(m);
+    ends = gpm_malloc((size_t)N + 1, sizeof(int));
+    is_start = gpm_calloc((size_t)N + 1, 1);
+    is_end = gpm_calloc((size_t)N + 1, 1);
+    if (!sigma2 || !extra || !off || !ends || !is_start || !is_end) goto done;
+    if ((rc = gpm_stage_graph_variance(m, S, P, sigma2)) < 0) goto done;
+    for (int c = 0; c < m->ncandidates; c++) {
+        const int len = m->candidates[c].length;
+        int src, dst;
+        candidate_ends(m, c, o->S, &src, &dst);
+        if (len == 0) {
+            if (src >= 0 && dst >= 0 && src != dst) {
+                extra[2 * nx] = src;
+                extra[2 * nx + 1] = dst;
+                nx++;
+            }
+            continue;
+        }
+        if (src >= 0) {
+            extra[2 * nx] = src;
+            extra[2 * nx + 1] = off[c];
+            nx++;
+        }
+        for (int t = 0; t + 1 < len; t++) {
+            extra[2 * nx] = off[c] + t;
+            extra[2 * nx + 1] = off[c] + t + 1;
+            nx++;
+        }
+        if (dst >= 0) {
+            extra[2 * nx] = off[c] + len - 1;
+            extra[2 * nx + 1] = dst;
+            nx++;
+        }
+    }
+    if ((rc = gpm_mgraph_build_extra(&mg, P, sigma2, &o->graph, extra, nx)) < 0) goto done;
+    gpm_log(GPM_LOG_INFO, "graph: %d points, %d segments, %zu junctions, %d end points", P->rows,
+            gpm_mgraph_n_segments(mg), gpm_mgraph_n_junctions(mg), m->nendpoints);
+
+    /* One Dijkstra per distinct start row, towards the union of the end windows of every end
+     * point whose start window holds it: the shortest path of a (start, end) pair does not depend
+     * on the end point, and end points of one sequence pair share most of their windows. The
+     * results come out ordered by (start, end). */
+    for (int e = 0; e < m->nendpoints; e++) {
+        int r0, r1;
+        window_rows(m, m->endpoints[e].a, m->endpoints[e].i, S, &r0, &r1);
+        for (int r = r0; r < r1; r++) is_start[r] = 1;
+    }
+    for (int r = 0; r < N; r++) {
+        if (!is_start[r]) continue;
+        int ne = 0;
+        memset(is_end, 0, (size_t)N);
+        for (int e = 0; e < m->nendpoints; e++) {
+            const gpm_model_endpoint_t *E = &m->endpoints[e];
+            int a0, a1, b0, b1;
+            window_rows(m, E->a, E->i, S, &a0, &a1);
+            if (r < a0 || r >= a1) continue;
+            window_rows(m, E->b, E->j, S, &b0, &b1);
+            for (int t = b0; t < b1; t++) is_end[t] = 1;
+        }
+        for (int t = 0; t < N; t++)
+            if (is_end[t]) ends[ne++] = t;
+        if ((rc = gpm_mgraph_search(mg, &r, 1, ends, ne, &res, &nres)) < 0) goto done;
+        if (nall + nres > capall) {
+            size_t nc = capall ? capall : 256;
+            while (nc < nall + nres) nc *= 2;
+            gpm_mgraph_path_t *t = gpm_realloc(all, nc, sizeof *t);
+            if (!t) {
+                rc = GPM_ENOMEM;
+                goto done;
+            }
+            all = t;
+            capall = nc;
+        }
+        memcpy(all + nall, res, nres * sizeof *res); /* node arrays change owner */
+        nall += nres;
+        free(res);
+        res = NULL;
+        nres = 0;
+    }
+
+    ord = gpm_malloc(nall + 1, sizeof *ord);
+    if (!ord) {
+        rc = GPM_ENOMEM;
+        goto done;
+    }
+    for (int e = 0; e < m->nendpoints; e++) {
+        const gpm_model_endpoint_t *E = &m->endpoints[e];
+        int a0, a1, b0, b1;
+        size_t nord = 0, k = 0, lo = 0, hi = nall;
+        window_rows(m, E->a, E->i, S, &a0, &a1);
+        window_rows(m, E->b, E->j, S, &b0, &b1);
+        while (lo < hi) { /* first result with start >= a0 */
+            size_t mid = lo + (hi - lo) / 2;
+            if (all[mid].start < a0) lo = mid + 1;
+            else hi = mid;
+        }
+        for (k = lo; k < nall && all[k].start < a1; k++) {
+            if (all[k].end < b0 || all[k].end >= b1) continue;
+            int dup = 0;
+            for (size_t t = 0; t < out->n && !dup; t++)
+                dup = out->a[t].from == E->a && out->a[t].to == E->b && first_node(&out->a[t]) == all[k].start &&
+                      last_node(&out->a[t]) == all[k].end;
+            if (!dup) ord[nord++] = &all[k];
+        }
+        if (nord) qsort(ord, nord, sizeof *ord, cmp_mpath);
+        for (k = 0; k < nord && k < GPM_GRAPH_KEEP_PER_ENDPOINT; k++)
+            if ((rc = pathvec_push(out, P, E->a, E->b, ord[k]->cost, ord[k]->nodes, ord[k]->n_nodes)) < 0)
+                goto done;
+    }
+    rc = 0;
+done:
+    free(ord);
+    gpm_mgraph_paths_free(res, nres);
+    gpm_mgraph_paths_free(all, nall);
+    gpm_mgraph_destroy(mg);
+    free(sigma2);
+    free(extra);
+    free(off);
+    free(ends);
+    free(is_start);
+    free(is_end);
+    return rc;
+}
+
+/* Rows of sequence s of m->Y as a matrix. */
+static int seq_rows(const gpm_model_t *m, int s, gpm_mat_t *out)
+{
+    int rc = gpm_mat_init(out, m->seq[s].nframes, m->Y.cols);
+    if (rc < 0) return rc;
+    for (int d = 0; d < m->Y.cols; d++)
+        for (int t = 0; t < m->seq[s].nframes; t++) GPM_AT(out, t, d) = GPM_AT(&m->Y, m->seq[s].start + t, d);
+    return 0;
+}
+
+typedef struct {
+    double cost;
+    int cand;
+} ccost_t;
+
+static int cmp_ccost(const void *xa, const void *xb)
+{
+    const ccost_t *a = xa, *b = xb;
+    if (a->cost != b->cost) return a->cost < b->cost ? -1 : 1;
+    return (a->cand > b->cand) - (a->cand < b->cand);
+}
+
+/* The baseline: every candidate is a path source sample -> candidate -> target sample, priced by
+ * the Kovar point-cloud distance at its two seams (gpm_stage_seam_cost, half-width
+ * GPM_SEAM_WINDOW): cost = seam(source seq at frame i+from_offset -> candidate frame 0)
+ *                        + seam(candidate's last frame -> target seq at frame j+to_offset);
+ * a zero-length candidate is the single seam source -> target. Units: squared skeleton length
+ * units (squared pose units for a model without skeleton). */
+static int graph_tgpdm(gpm_model_t *m, const gpm_pipeline_opts_t *o, const gpm_mat_t *P, pathvec_t *out)
+{
+    int *off = candidate_offsets(m), *nodes = NULL, rc = GPM_ENOMEM;
+    ccost_t *cc = gpm_malloc((size_t)m->ncandidates + 1, sizeof *cc);
+    gpm_mat_t Ya = GPM_MAT_INIT, Yb = GPM_MAT_INIT;
+    int maxlen = 0;
+    if (m->Y.rows != m->X.rows || m->Y.cols < 1) {
+        rc = gpm_error(GPM_EUSAGE, "graph: the model holds no training poses (Y), the seam distance needs them");
+        goto done;
+    }
+    for (int c = 0; c < m->ncandidates; c++)
+        if (m->candidates[c].length > maxlen) maxlen = m->candidates[c].length;
+    nodes = gpm_malloc((size_t)maxlen + 2, sizeof(int));
+    if (!off || !cc || !nodes) goto done;
+    if (!m->skel || m->layout.nfull == 0)
+        gpm_log(GPM_LOG_INFO, "graph: the model has no skeleton; seams priced by squared pose distance");
+    for (int e = 0; e < m->nendpoints; e++) {
+        const gpm_model_endpoint_t *E = &m->endpoints[e];
+        int ncc = 0;
+        if ((rc = seq_rows(m, E->a, &Ya)) < 0 || (rc = seq_rows(m, E->b, &Yb)) < 0) goto done;
+        for (int c = 0; c < m->ncandidates; c++) {
+            const gpm_model_candidate_t *C = &m->candidates[c];
+            if (C->endpoint != e) continue;
+            int src, dst;
+            candidate_ends(m, c, o->S, &src, &dst);
+            if (src < 0 || dst < 0) {
+                gpm_log(GPM_LOG_WARN, "graph: candidate %d leaves its sequences (offsets %d, %d); skipped", c,
+                        C->from_offset, C->to_offset);
+                continue;
+            }
+            int fi = src - m->seq[E->a].start, fj = dst - m->seq[E->b].start;
+            double c1, c2 = 0;
+            if (C->length == 0) {
+                if ((rc = gpm_stage_seam_cost(m, &Ya, fi, &Yb, fj, GPM_SEAM_WINDOW, &c1)) < 0) goto done;
+            } else {
+                if ((rc = gpm_stage_seam_cost(m, &Ya, fi, &C->poses, 0, GPM_SEAM_WINDOW, &c1)) < 0 ||
+                    (rc = gpm_stage_seam_cost(m, &C->poses, C->length - 1, &Yb, fj, GPM_SEAM_WINDOW, &c2)) < 0)
+                    goto done;
+            }
+            if (!isfinite(c1 + c2)) {
+                rc = gpm_error(GPM_ENUM, "graph: candidate %d: seam cost %g", c, c1 + c2);
+                goto done;
+            }
+            cc[ncc++] = (ccost_t){c1 + c2, c};
+        }
+        if (ncc) qsort(cc, (size_t)ncc, sizeof *cc, cmp_ccost);
+        for (int k = 0; k < ncc && k < GPM_GRAPH_KEEP_PER_ENDPOINT; k++) {
+            int c = cc[k].cand, src, dst, nn = 0;
+            candidate_ends(m, c, o->S, &src, &dst);
+            nodes[nn++] = src;
+            for (int t = 0; t < m->candidates[c].length; t++) nodes[nn++] = off[c] + t;
+            nodes[nn++] = dst;
+            if ((rc = pathvec_push(out, P, E->a, E->b, cc[k].cost, nodes, nn)) < 0) goto done;
+        }
+        gpm_mat_destroy(&Ya);
+        gpm_mat_destroy(&Yb);
+    }
+    rc = 0;
+done:
+    if (rc < 0) gpm_error_wrap(rc, "graph (tgpdm-mg)");
+    gpm_mat_destroy(&Ya);
+    gpm_mat_destroy(&Yb);
+    free(off);
+    free(cc);
+    free(nodes);
+    return rc;
+}
+
+int gpm_stage_graph(gpm_model_t *m, const gpm_pipeline_opts_t *o)
+{
+    int rc;
+    gpm_mat_t P = GPM_MAT_INIT;
+    pathvec_t v = {NULL, 0, 0};
+    if ((rc = gpm_pipeline_opts_check(o)) < 0) return rc;
+    if (m->stage != GPM_STAGE_PROJECTED)
+        return gpm_error(GPM_EUSAGE, "graph: the model is at stage %s, expected projected",
+                         gpm_model_stage_name(m->stage));
+    if (o->method == GPM_METHOD_GPDM)
+        return gpm_error(GPM_EUSAGE, "graph: method gpdm has no transitions");
+    for (int e = 0; e < m->nendpoints; e++) {
+        const gpm_model_endpoint_t *E = &m->endpoints[e];
+        if (E->a < 0 || E->a >= m->nseq || E->b < 0 || E->b >= m->nseq || E->i < 0 ||
+            E->i >= m->seq[E->a].nframes || E->j < 0 || E->j >= m->seq[E->b].nframes)
+            return gpm_error(GPM_EDATA, "graph: end point %d outside its sequences", e);
+    }
+    for (int c = 0; c < m->ncandidates; c++)
+        if (m->candidates[c].endpoint < 0 || m->candidates[c].endpoint >= m->nendpoints)
+            return gpm_error(GPM_EDATA, "graph: candidate %d names end point %d of %d", c,
+                             m->candidates[c].endpoint, m->nendpoints);
+    if ((rc = gpm_stage_augmented_points(m, &P)) < 0) return rc;
+    rc = o->method == GPM_METHOD_TGPDM_MG ? graph_tgpdm(m, o, &P, &v) : graph_gpmgm(m, o, &P, &v);
+    if (rc >= 0) rc = sort_and_rank(&v);
+    gpm_mat_destroy(&P);
+    if (rc < 0) {
+        pathvec_free(&v);
+        return rc;
+    }
+    paths_install(m, &v, GPM_STAGE_GRAPH);
+    return 0;
+}

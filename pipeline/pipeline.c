@@ -1,0 +1,38 @@
+#include "pipeline.h"
+
+void gpm_pipeline_opts_init(gpm_pipeline_opts_t *o)
+{
+    o->method = GPM_METHOD_GPMGM;
+    o->fps = 30;
+    o->iters = 300;
+    o->balanced = 0;
+    gpm_endpoints_opt_default(&o->endpoints);
+    o->constrain_iters = 200;
+    o->constrain_weight = 0; /* 0: the constrain stage picks its documented default */
+    o->S = 30;
+    o->interp = GPM_INTERP_SLERP;
+    gpm_mgraph_opt_default(&o->graph);
+    gpm_prune_opt_default(&o->prune);
+    o->lead_in = 30;
+    o->lead_out = 30;
+    o->seed = 1;
+}
+
+int gpm_pipeline_opts_check(const gpm_pipeline_opts_t *o)
+{
+    int rc;
+    if (o->method < GPM_METHOD_GPDM || o->method > GPM_METHOD_GPMGM)
+        return gpm_error(GPM_EUSAGE, "unknown method %d", (int)o->method);
+    if (o->fps < 0 || o->fps > 1000) return gpm_error(GPM_EUSAGE, "--fps must be in [0, 1000], found %g", o->fps);
+    if (o->iters < 0) return gpm_error(GPM_EUSAGE, "--iters must be >= 0, found %d", o->iters);
+    if (o->constrain_iters < 0) return gpm_error(GPM_EUSAGE, "--constrain-iters must be >= 0");
+    if (o->constrain_weight < 0) return gpm_error(GPM_EUSAGE, "--constrain-weight must be >= 0");
+    if (o->S < 1 || o->S > 10000) return gpm_error(GPM_EUSAGE, "-S must be in [1, 10000], found %d", o->S);
+    if (o->interp != GPM_INTERP_SLERP && o->interp != GPM_INTERP_EXPMAP)
+        return gpm_error(GPM_EUSAGE, "unknown interpolation %d", (int)o->interp);
+    if (o->lead_in < 0 || o->lead_out < 0) return gpm_error(GPM_EUSAGE, "lead-in/out must be >= 0");
+    if ((rc = gpm_endpoints_opt_check(&o->endpoints)) < 0) return rc;
+    if ((rc = gpm_mgraph_opt_check(&o->graph)) < 0) return rc;
+    if ((rc = gpm_prune_opt_check(&o->prune)) < 0) return rc;
+    return 0;
+}

@@ -1,0 +1,99 @@
+/* pipeline.h: the GPMGM pipeline (Ukita & Kanade, Sec. 6): one stage per file in pipeline/, each
+ * reading a model at the previous stage and raising it to its own (formats/model.h, gpm_stage_t).
+ *
+ *   fit          clips grouped by action -> GPDM on all actions together          (pipeline/fit.c)
+ *   endpoints    local minima of eq. (1) over frame pairs of different actions     (endpoints.c)
+ *   constrain    topologically-constrained refit pulling end-point pairs together   (constrain.c)
+ *   interpolate  blended candidate segments around each end-point pair, S frames   (interpolate.c)
+ *   project      candidate poses -> latent points by f_O^-1                        (project.c)
+ *   graph        latent motion graph of eq. (2), Dijkstra between sample poses     (graph_stage.c)
+ *   prune        top N^p paths per ordered action pair                             (prune.c)
+ *   refit        f_O and f_D recomputed with the kept points (sample X fixed)      (refit.c)
+ *   export       one BVH per kept path plus an index file                          (export.c)
+ *
+ * Every stage takes the whole settings struct, so `gpmgm build` and the single-stage commands
+ * mean the same thing by each option.
+ *
+ * Conventions every stage relies on:
+ *  - m->Y holds the training rows UNCENTRED, in the layout's kept dims; the pose mean is derived
+ *    (gpm_model_pose_mean). Candidate poses are in the same space.
+ *  - Latent node ids (graph, paths): before REFIT they index the augmented set
+ *    [X rows 0..N-1; then every candidate's latent rows, candidates in order]. The refit stage
+ *    rebuilds refit.X = [X; the kept paths' candidate points, in path order, each once] and
+ *    renumbers paths[].nodes to rows of refit.X (prior.c relies on this for f_D's extra edges).
+ *  - A path starts at a sample row of the source sequence within S frames of its end point and
+ *    ends at a sample row of the target sequence within S frames of the other end point.
+ *  - Stages never print; progress goes through gpm_log. */
+#ifndef GPM_PIPELINE_H
+#define GPM_PIPELINE_H
+
+#include "endpoints.h"
+#include "mocap.h"
+#include "graph.h"
+#include "model.h"
+#include "prune.h"
+
+/* The three motion priors of the paper's Sec. 7, built from the same input. */
+typedef enum {
+    GPM_METHOD_GPDM = 0,    /* plain GPDM, no transitions (stops after fit) */
+    GPM_METHOD_TGPDM_MG,    /* T-GPDM + observation-space motion graph (Kovar-style point-cloud
+                             * distance over the same candidates): the paper's baseline (b) */
+    GPM_METHOD_GPMGM        /* the latent motion graph of eq. (2) */
+} gpm_method_t;
+
+typedef enum { GPM_INTERP_SLERP = 0, GPM_INTERP_EXPMAP = 1 } gpm_interp_t;
+
+typedef struct {
+    gpm_method_t method;          /* [GPM_METHOD_GPMGM] */
+    /* fit */
+    double fps;                   /* clips resampled to this rate before fitting, 0 = keep [30] */
+    int iters;                    /* optimiser iterations [300] */
+    int balanced;                 /* lambda = D/q [0] */
+    /* endpoints */
+    gpm_endpoints_opt_t endpoints;
+    /* constrain */
+    int constrain_iters;          /* [200] */
+    double constrain_weight;      /* strength of the topological prior [see constrain.c] */
+    /* interpolate */
+    int S;                        /* sample frames before and after each end point [30] */
+    gpm_interp_t interp;          /* [GPM_INTERP_SLERP] */
+    /* graph */
+    gpm_mgraph_opt_t graph;
+    /* prune */
+    gpm_prune_opt_t prune;        /* per_pair is N^p [1] */
+    /* export */
+    int lead_in, lead_out;        /* source / target frames around each transition [30, 30] */
+    unsigned long seed;           /* [1] */
+} gpm_pipeline_opts_t;
+
+void gpm_pipeline_opts_init(gpm_pipeline_opts_t *o);
+/* 0, or GPM_EUSAGE with a message naming the bad setting. */
+int gpm_pipeline_opts_check(const gpm_pipeline_opts_t *o) GPM_RESULT_USED;
+
+/* One clip of the training set: its action label and its spec (PATH[:FIRST-LAST]). */
+typedef struct {
+    const char *action;
+    const char *spec;
+} gpm_fit_clip_t;
+
+/* Each stage returns 0 or a negative status with the message recorded; on failure the model may
+ * be partly changed and must not be saved. Each checks that m->stage is the one it follows. */
+int gpm_stage_fit(const gpm_fit_clip_t *clips, int nclips, const gpm_mocap_opts_t *mo,
+                  const gpm_pipeline_opts_t *o, gpm_model_t **out) GPM_RESULT_USED;
+/* The same from clips in memory (already at the wanted frame rate; o->fps is ignored), each with
+ * its action label; the clips are not kept. Sequences keep the clips' order. */
+int gpm_stage_fit_clips(const gpm_clip_t *const *clips, const char *const *actions, int nclips,
+                        const gpm_pipeline_opts_t *o, gpm_model_t **out) GPM_RESULT_USED;
+int gpm_stage_endpoints(gpm_model_t *m, const gpm_pipeline_opts_t *o) GPM_RESULT_USED;
+int gpm_stage_constrain(gpm_model_t *m, const gpm_pipeline_opts_t *o) GPM_RESULT_USED;
+int gpm_stage_interpolate(gpm_model_t *m, const gpm_pipeline_opts_t *o) GPM_RESULT_USED;
+int gpm_stage_project(gpm_model_t *m, const gpm_pipeline_opts_t *o) GPM_RESULT_USED;
+int gpm_stage_graph(gpm_model_t *m, const gpm_pipeline_opts_t *o) GPM_RESULT_USED;
+int gpm_stage_prune(gpm_model_t *m, const gpm_pipeline_opts_t *o) GPM_RESULT_USED;
+int gpm_stage_refit(gpm_model_t *m, const gpm_pipeline_opts_t *o) GPM_RESULT_USED;
+/* One BVH per kept path into outdir, named <from>-<to>-<k>.bvh, then the index file (written
+ * last and atomically: it is the make target). */
+int gpm_stage_export(const gpm_model_t *m, const gpm_pipeline_opts_t *o, const char *outdir,
+                     const char *index_path) GPM_RESULT_USED;
+
+#endif

@@ -1,0 +1,652 @@
+/* plot.c: SVG figures of a model (see plot.h). */
+#include "plot.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "eval.h"
+#include "rotation.h"
+
+static const char *palette[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e",
+                                "#9467bd", "#8c564b", "#e377c2", "#17becf"};
+#define NPALETTE ((int)(sizeof palette / sizeof palette[0]))
+
+void gpm_plot_opts_init(gpm_plot_opts_t *o)
+{
+    o->width = 900;
+    o->height = 640;
+    o->every = 3;
+    o->lead = 9;
+    o->figure_height = 150;
+}
+
+int gpm_plot_opts_check(const gpm_plot_opts_t *o)
+{
+    if (o->width < 200 || o->width > 20000 || o->height < 200 || o->height > 20000)
+        return gpm_error(GPM_EUSAGE, "plot size must be in [200, 20000] pixels, found %d x %d", o->width, o->height);
+    if (o->every < 1 || o->every > 10000)
+        return gpm_error(GPM_EUSAGE, "frame spacing must be in [1, 10000], found %d", o->every);
+    if (o->lead < 0 || o->lead > 10000)
+        return gpm_error(GPM_EUSAGE, "lead frames must be in [0, 10000], found %d", o->lead);
+    if (!(o->figure_height >= 20 && o->figure_height <= 2000))
+        return gpm_error(GPM_EUSAGE, "figure height must be in [20, 2000] pixels, found %g", o->figure_height);
+    return 0;
+}
+
+/* "%.2f" without "-0.00", so that output does not depend on the sign of a rounded zero. */
+static int put_num(gpm_str_t *s, double v)
+{
+    char buf[64];
+    if (!isfinite(v)) v = 0;
+    snprintf(buf, sizeof buf, "%.2f", v);
+    if (strcmp(buf, "-0.00") == 0) strcpy(buf, "0.00");
+    return gpm_str_puts(s, buf);
+}
+
+static int put_xy(gpm_str_t *s, double x, double y)
+{
+    int rc;
+    if ((rc = put_num(s, x)) < 0 || (rc = gpm_str_putc(s, ',')) < 0 || (rc = put_num(s, y)) < 0) return rc;
+    return 0;
+}
+
+static int put_escaped(gpm_str_t *s, const char *t)
+{
+    int rc = 0;
+    for (; *t && rc >= 0; t++) {
+        switch (*t) {
+        case '&': rc = gpm_str_puts(s, "&amp;"); break;
+        case '<': rc = gpm_str_puts(s, "&lt;"); break;
+        case '>': rc = gpm_str_puts(s, "&gt;"); break;
+        case '"': rc = gpm_str_puts(s, "&quot;"); break;
+        case '\'': rc = gpm_str_puts(s, "&apos;"); break;
+        default:
+            /* Control bytes are not allowed in XML 1.0. */
+            rc = gpm_str_putc(s, (unsigned char)*t < 0x20 ? '?' : *t);
+        }
+    }
+    return rc;
+}
+
+/* Distinct action labels in order of first appearance; act[s] = index of sequence s's label. */
+static int actions_of(const gpm_model_t *m, int *act, const char ***names, int *nact)
+{
+    const char **nm = gpm_malloc((size_t)m->nseq + 1, sizeof(char *));
+    int n = 0;
+    if (!nm) return GPM_ENOMEM;
+    for (int s = 0; s < m->nseq; s++) {
+        const char *a = m->seq[s].action ? m->seq[s].action : "";
+        int k = 0;
+        while (k < n && strcmp(nm[k], a) != 0) k++;
+        if (k == n) nm[n++] = a;
+        act[s] = k;
+    }
+    *names = nm;
+    *nact = n;
+    return 0;
+}
+
+static const char *colour(int k) { return palette[(k % NPALETTE + NPALETTE) % NPALETTE]; }
+
+/* Symmetric q x q eigen-decomposition by cyclic Jacobi (q is the latent dimension, tiny):
+ * on return A's diagonal holds the eigenvalues and V's columns (row-major q x q) the vectors. */
+static void jacobi(double *A, double *V, int q)
+{
+    for (int i = 0; i < q; i++)
+        for (int j = 0; j < q; j++) V[i * q + j] = i == j;
+    for (int sweep = 0; sweep < 100; sweep++) {
+        double off = 0;
+        for (int i = 0; i < q; i++)
+            for (int j = i + 1; j < q; j++) off += A[i * q + j] * A[i * q + j];
+        if (off < 1e-30) break;
+        for (int p = 0; p < q; p++)
+            for (int r = p + 1; r < q; r++) {
+                double apr = A[p * q + r];
+                if (fabs(apr) < 1e-300) continue;
+                double th = (A[r * q + r] - A[p * q + p]) / (2 * apr);
+                double t = (th >= 0 ? 1 : -1) / (fabs(th) + sqrt(th * th + 1));
+                double c = 1 / sqrt(t * t + 1), s = t * c;
+                for (int k = 0; k < q; k++) {
+                    double akp = A[k * q + p], akr = A[k * q + r];
+                    A[k * q + p] = c * akp - s * akr;
+                    A[k * q + r] = s * akp + c * akr;
+                }
+                for (int k = 0; k < q; k++) {
+                    double apk = A[p * q + k], ark = A[r * q + k];
+                    A[p * q + k] = c * apk - s * ark;
+                    A[r * q + k] = s * apk + c * ark;
+                }
+                for (int k = 0; k < q; k++) {
+                    double vkp = V[k * q + p], vkr = V[k * q + r];
+                    V[k * q + p] = c * vkp - s * vkr;
+                    V[k * q + r] = s * vkp + c * vkr;
+                }
+            }
+    }
+}
+
+typedef struct {
+    int q;
+    double mean[64];
+    double axis[2][64];
+    double share[2];          /* fraction of the variance along each axis */
+    double x0, y0, scale;     /* data -> pixels */
+    double left, top, pw, ph; /* plot area */
+    double cx, cy;            /* data centre of the box */
+} proj_t;
+
+static void project(const proj_t *P, const double *x, double *u, double *v)
+{
+    double a = 0, b = 0;
+    for (int d = 0; d < P->q; d++) {
+        a += (x[d] - P->mean[d]) * P->axis[0][d];
+        b += (x[d] - P->mean[d]) * P->axis[1][d];
+    }
+    *u = a;
+    *v = b;
+}
+
+static void to_px(const proj_t *P, double u, double v, double *px, double *py)
+{
+    *px = P->left + P->pw / 2 + (u - P->cx) * P->scale;
+    *py = P->top + P->ph / 2 - (v - P->cy) * P->scale;
+}
+
+static int pca(const gpm_model_t *m, proj_t *P)
+{
+    int q = m->X.cols, N = m->X.rows;
+    if (q > 64) return gpm_error(GPM_EUSAGE, "plot: latent dimension %d above 64", q);
+    double A[64 * 64], V[64 * 64];
+    memset(P, 0, sizeof *P);
+    P->q = q;
+    for (int d = 0; d < q; d++) {
+        double s = 0;
+        for (int r = 0; r < N; r++) s += GPM_AT(&m->X, r, d);
+        P->mean[d] = s / N;
+    }
+    for (int a = 0; a < q; a++)
+        for (int b = 0; b < q; b++) {
+            double s = 0;
+            for (int r = 0; r < N; r++) s += (GPM_AT(&m->X, r, a) - P->mean[a]) * (GPM_AT(&m->X, r, b) - P->mean[b]);
+            A[a * q + b] = s / N;
+        }
+    jacobi(A, V, q);
+    int order[64];
+    for (int d = 0; d < q; d++) order[d] = d;
+    /* Largest eigenvalue first; equal ones keep index order, so the result is deterministic. */
+    for (int i = 1; i < q; i++)
+        for (int j = i; j > 0 && A[order[j] * q + order[j]] > A[order[j - 1] * q + order[j - 1]]; j--) {
+            int t = order[j];
+            order[j] = order[j - 1];
+            order[j - 1] = t;
+        }
+    double total = 0;
+    for (int d = 0; d < q; d++) total += fmax(A[d * q + d], 0);
+    for (int k = 0; k < 2 && k < q; k++) {
+        int e = order[k], big = 0;
+        for (int d = 1; d < q; d++)
+            if (fabs(V[d * q + e]) > fabs(V[big * q + e]) + 1e-12) big = d;
+        double sg = V[big * q + e] < 0 ? -1 : 1;
+        for (int d = 0; d < q; d++) P->axis[k][d] = sg * V[d * q + e];
+        P->share[k] = total > 0 ? fmax(A[e * q + e], 0) / total : 0;
+    }
+    return 0;
+}
+
+static int node_latent(const gpm_model_t *m, int node, double *x)
+{
+    return gpm_eval_node(m, node, NULL, x, NULL, NULL);
+}
+
+int gpm_plot_latent(const gpm_model_t *m, const gpm_plot_opts_t *o, gpm_str_t *out)
+{
+    gpm_plot_opts_t defaults;
+    proj_t P;
+    int rc, q = m->X.cols, nact = 0;
+    int *act = NULL;
+    const char **names = NULL;
+    double x[64];
+    if (!o) {
+        gpm_plot_opts_init(&defaults);
+        o = &defaults;
+    }
+    if ((rc = gpm_plot_opts_check(o)) < 0) return rc;
+    if (m->X.rows < 1 || q < 1) return gpm_error(GPM_EUSAGE, "plot: model has no latent points");
+    if ((rc = pca(m, &P)) < 0) return rc;
+    if (m->stage >= GPM_STAGE_REFIT && m->refit.X.cols != q)
+        return gpm_error(GPM_EDATA, "plot: refit latent points have %d dims, expected %d", m->refit.X.cols, q);
+    for (int c = 0; c < m->ncandidates; c++)
+        if (m->candidates[c].latent.rows > 0 && m->candidates[c].latent.cols != q)
+            return gpm_error(GPM_EDATA, "plot: candidate %d latent points have %d dims, expected %d", c,
+                             m->candidates[c].latent.cols, q);
+    /* Bounding box over everything drawn. */
+    double umin = INFINITY, umax = -INFINITY, vmin = INFINITY, vmax = -INFINITY, u, v;
+#define GROW(u_, v_) do { umin = fmin(umin, u_); umax = fmax(umax, u_); vmin = fmin(vmin, v_); vmax = fmax(vmax, v_); } while (0)
+    for (int r = 0; r < m->X.rows; r++) {
+        for (int d = 0; d < q; d++) x[d] = GPM_AT(&m->X, r, d);
+        project(&P, x, &u, &v);
+        GROW(u, v);
+    }
+    for (int c = 0; c < m->ncandidates; c++)
+        for (int r = 0; r < m->candidates[c].latent.rows; r++) {
+            for (int d = 0; d < q; d++) x[d] = GPM_AT(&m->candidates[c].latent, r, d);
+            project(&P, x, &u, &v);
+            GROW(u, v);
+        }
+    for (int p = 0; p < m->npaths; p++)
+        for (int k = 0; k < m->paths[p].nnodes; k++) {
+            if ((rc = node_latent(m, m->paths[p].nodes[k], x)) < 0) return rc;
+            project(&P, x, &u, &v);
+            GROW(u, v);
+        }
+#undef GROW
+    double W = o->width, H = o->height;
+    P.left = 70;
+    P.top = 40;
+    P.pw = W - P.left - 220;
+    P.ph = H - P.top - 60;
+    double ru = umax - umin, rv = vmax - vmin;
+    if (!(ru > 1e-12)) ru = 1e-12;
+    if (!(rv > 1e-12)) rv = 1e-12;
+    P.scale = fmin(P.pw / (ru * 1.08), P.ph / (rv * 1.08));
+    P.cx = (umin + umax) / 2;
+    P.cy = (vmin + vmax) / 2;
+    if (!(act = gpm_malloc((size_t)m->nseq + 1, sizeof(int)))) return GPM_ENOMEM;
+    if ((rc = actions_of(m, act, &names, &nact)) < 0) goto done;
+
+#define S(str) do { if ((rc = gpm_str_puts(out, str)) < 0) goto done; } while (0)
+#define F(...) do { if ((rc = gpm_str_printf(out, __VA_ARGS__)) < 0) goto done; } while (0)
+#define N(val) do { if ((rc = put_num(out, val)) < 0) goto done; } while (0)
+#define XY(a, b) do { if ((rc = put_xy(out, a, b)) < 0) goto done; } while (0)
+#define E(str) do { if ((rc = put_escaped(out, str)) < 0) goto done; } while (0)
+    S("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    F("<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"%d\" height=\"%d\" viewBox=\"0 0 %d %d\">\n",
+      o->width, o->height, o->width, o->height);
+    S("<title>gpmgm latent space</title>\n");
+    S("<defs>\n<marker id=\"arrow\" viewBox=\"0 0 10 10\" refX=\"9\" refY=\"5\" markerWidth=\"5\" markerHeight=\"5\" "
+      "orient=\"auto\" markerUnits=\"strokeWidth\"><path d=\"M0,0 L10,5 L0,10 z\" fill=\"#000000\"/></marker>\n"
+      "<marker id=\"dot\" viewBox=\"0 0 10 10\" refX=\"5\" refY=\"5\" markerWidth=\"3\" markerHeight=\"3\" "
+      "markerUnits=\"strokeWidth\"><circle cx=\"5\" cy=\"5\" r=\"4\" fill=\"#ffffff\" stroke=\"#000000\" stroke-width=\"2\"/></marker>\n"
+      "</defs>\n");
+    F("<rect x=\"0\" y=\"0\" width=\"%d\" height=\"%d\" fill=\"#ffffff\"/>\n", o->width, o->height);
+    /* Frame, ticks, axis labels. */
+    S("<rect x=\"");
+    N(P.left);
+    S("\" y=\"");
+    N(P.top);
+    S("\" width=\"");
+    N(P.pw);
+    S("\" height=\"");
+    N(P.ph);
+    S("\" fill=\"none\" stroke=\"#444444\" stroke-width=\"1\"/>\n");
+    for (int k = 0; k <= 4; k++) {
+        double px = P.left + P.pw * k / 4, py = P.top + P.ph * k / 4;
+        double du = P.cx + (px - P.left - P.pw / 2) / P.scale, dv = P.cy - (py - P.top - P.ph / 2) / P.scale;
+        S("<text x=\"");
+        N(px);
+        S("\" y=\"");
+        N(P.top + P.ph + 16);
+        S("\" font-family=\"sans-serif\" font-size=\"11\" text-anchor=\"middle\">");
+        N(du);
+        S("</text>\n<text x=\"");
+        N(P.left - 6);
+        S("\" y=\"");
+        N(py + 4);
+        S("\" font-family=\"sans-serif\" font-size=\"11\" text-anchor=\"end\">");
+        N(dv);
+        S("</text>\n");
+    }
+    S("<text x=\"");
+    N(P.left + P.pw / 2);
+    S("\" y=\"");
+    N(P.top + P.ph + 40);
+    F("\" font-family=\"sans-serif\" font-size=\"13\" text-anchor=\"middle\">latent PC1 (%.1f%% of variance)</text>\n",
+      100 * P.share[0]);
+    S("<text x=\"18\" y=\"");
+    N(P.top + P.ph / 2);
+    S("\" font-family=\"sans-serif\" font-size=\"13\" text-anchor=\"middle\" transform=\"rotate(-90 18,");
+    N(P.top + P.ph / 2);
+    F(")\">latent PC2 (%.1f%% of variance)</text>\n", 100 * P.share[1]);
+    S("<text x=\"");
+    N(P.left);
+    F("\" y=\"24\" font-family=\"sans-serif\" font-size=\"15\">latent space: %d samples, %d candidates, %d kept paths (stage ",
+      m->X.rows, m->ncandidates, m->npaths);
+    E(gpm_model_stage_name(m->stage) ? gpm_model_stage_name(m->stage) : "?");
+    S(")</text>\n");
+    /* Candidates first, so that samples and paths are drawn over them. */
+    int anycand = 0;
+    for (int c = 0; c < m->ncandidates; c++) anycand |= m->candidates[c].latent.rows > 0;
+    if (anycand) {
+        S("<path class=\"candidates\" fill=\"none\" stroke=\"#9a9a9a\" stroke-width=\"0.7\" d=\"");
+        for (int c = 0; c < m->ncandidates; c++)
+            for (int r = 0; r < m->candidates[c].latent.rows; r++) {
+                double px, py;
+                for (int d = 0; d < q; d++) x[d] = GPM_AT(&m->candidates[c].latent, r, d);
+                project(&P, x, &u, &v);
+                to_px(&P, u, v, &px, &py);
+                S(r == 0 ? (c == 0 ? "M" : " M") : " L");
+                XY(px, py);
+            }
+        S("\"/>\n");
+    }
+    for (int a = 0; a < nact; a++) {
+        S("<path class=\"action\" data-action=\"");
+        E(names[a]);
+        F("\" fill=\"none\" stroke=\"%s\" stroke-width=\"1.3\" stroke-linejoin=\"round\" d=\"", colour(a));
+        int first = 1;
+        for (int s = 0; s < m->nseq; s++) {
+            if (act[s] != a) continue;
+            for (int k = 0; k < m->seq[s].nframes; k++) {
+                int r = m->seq[s].start + k;
+                double px, py;
+                if (r < 0 || r >= m->X.rows) continue;
+                for (int d = 0; d < q; d++) x[d] = GPM_AT(&m->X, r, d);
+                project(&P, x, &u, &v);
+                to_px(&P, u, v, &px, &py);
+                S(k == 0 ? (first ? "M" : " M") : " L");
+                XY(px, py);
+                first = 0;
+            }
+        }
+        S("\"/>\n");
+    }
+    for (int p = 0; p < m->npaths; p++) {
+        const gpm_model_path_t *Pa = &m->paths[p];
+        double sx = 0, sy = 0;
+        F("<polyline class=\"kept\" data-path=\"%d\" fill=\"none\" stroke=\"#111111\" stroke-width=\"2.6\" "
+          "stroke-linejoin=\"round\" marker-start=\"url(#dot)\" marker-end=\"url(#arrow)\" points=\"", p);
+        for (int k = 0; k < Pa->nnodes; k++) {
+            double px, py;
+            if ((rc = node_latent(m, Pa->nodes[k], x)) < 0) goto done;
+            project(&P, x, &u, &v);
+            to_px(&P, u, v, &px, &py);
+            if (k) S(" ");
+            XY(px, py);
+            if (k == 0) {
+                sx = px;
+                sy = py;
+            }
+        }
+        S("\"/>\n<text x=\"");
+        N(sx + 5);
+        S("\" y=\"");
+        N(sy - 5);
+        F("\" font-family=\"sans-serif\" font-size=\"11\" font-weight=\"bold\">%d</text>\n", p);
+    }
+    /* Legend. */
+    double lx = P.left + P.pw + 16, ly = P.top + 8;
+    int lines = nact + (anycand ? 1 : 0) + m->npaths;
+    S("<rect x=\"");
+    N(lx - 8);
+    S("\" y=\"");
+    N(ly - 8);
+    S("\" width=\"200\" height=\"");
+    N(lines * 18 + 10);
+    S("\" fill=\"#ffffff\" stroke=\"#888888\" stroke-width=\"0.8\"/>\n");
+    for (int a = 0; a < nact; a++, ly += 18) {
+        S("<line x1=\"");
+        N(lx);
+        S("\" y1=\"");
+        N(ly + 6);
+        S("\" x2=\"");
+        N(lx + 22);
+        S("\" y2=\"");
+        N(ly + 6);
+        F("\" stroke=\"%s\" stroke-width=\"2\"/>\n<text x=\"", colour(a));
+        N(lx + 28);
+        S("\" y=\"");
+        N(ly + 10);
+        S("\" font-family=\"sans-serif\" font-size=\"12\">");
+        E(names[a]);
+        S("</text>\n");
+    }
+    if (anycand) {
+        S("<line x1=\"");
+        N(lx);
+        S("\" y1=\"");
+        N(ly + 6);
+        S("\" x2=\"");
+        N(lx + 22);
+        S("\" y2=\"");
+        N(ly + 6);
+        S("\" stroke=\"#9a9a9a\" stroke-width=\"0.7\"/>\n<text x=\"");
+        N(lx + 28);
+        S("\" y=\"");
+        N(ly + 10);
+        S("\" font-family=\"sans-serif\" font-size=\"12\">interpolated candidates</text>\n");
+        ly += 18;
+    }
+    for (int p = 0; p < m->npaths; p++, ly += 18) {
+        const gpm_model_path_t *Pa = &m->paths[p];
+        S("<line x1=\"");
+        N(lx);
+        S("\" y1=\"");
+        N(ly + 6);
+        S("\" x2=\"");
+        N(lx + 22);
+        S("\" y2=\"");
+        N(ly + 6);
+        S("\" stroke=\"#111111\" stroke-width=\"2.6\"/>\n<text x=\"");
+        N(lx + 28);
+        S("\" y=\"");
+        N(ly + 10);
+        F("\" font-family=\"sans-serif\" font-size=\"12\">path %d: ", p);
+        E(Pa->from >= 0 && Pa->from < m->nseq ? m->seq[Pa->from].action : "?");
+        S(" -&gt; ");
+        E(Pa->to >= 0 && Pa->to < m->nseq ? m->seq[Pa->to].action : "?");
+        F(" (%d nodes)</text>\n", Pa->nnodes);
+    }
+    S("</svg>\n");
+    rc = 0;
+done:
+    free(act);
+    free((void *)names);
+    return rc;
+}
+
+/* ---- pose strip ---------------------------------------------------------------------------- */
+
+int gpm_plot_strip(const gpm_model_t *m, int path, const gpm_plot_opts_t *o, gpm_str_t *out)
+{
+    gpm_plot_opts_t defaults;
+    int rc = 0, nact = 0, *act = NULL, *seg = NULL, *row = NULL, *kind = NULL;
+    const char **names = NULL;
+    double *pose = NULL, *wpos = NULL, *wrot = NULL, *pts = NULL;
+    gpm_mat_t R = GPM_MAT_INIT;
+    gpm_clip_t *clip = NULL;
+    if (!o) {
+        gpm_plot_opts_init(&defaults);
+        o = &defaults;
+    }
+    if ((rc = gpm_plot_opts_check(o)) < 0) return rc;
+    if (m->stage < GPM_STAGE_GRAPH || path < 0 || path >= m->npaths)
+        return gpm_error(GPM_EUSAGE, "plot: no kept path %d (the model has %d)", path,
+                         m->stage >= GPM_STAGE_GRAPH ? m->npaths : 0);
+    if (!m->skel || m->layout.nfull == 0 || m->Y.rows == 0 || m->Y.cols != m->layout.ndims)
+        return gpm_error(GPM_EUSAGE, "plot: a strip needs a skeleton, a feature layout and training poses");
+    const gpm_model_path_t *Pa = &m->paths[path];
+    const gpm_skeleton_t *sk = m->skel;
+    int D = m->Y.cols, n = Pa->nnodes, fseg, frow, lseg, lrow;
+    if (n < 1) return gpm_error(GPM_EDATA, "plot: path %d has no nodes", path);
+    if ((rc = gpm_eval_node(m, Pa->nodes[0], NULL, NULL, &fseg, &frow)) < 0) return rc;
+    if ((rc = gpm_eval_node(m, Pa->nodes[n - 1], NULL, NULL, &lseg, &lrow)) < 0) return rc;
+    int before = fseg < m->nseq ? (frow < o->lead ? frow : o->lead) : 0;
+    int after = 0;
+    if (lseg < m->nseq) {
+        int rest = m->seq[lseg].nframes - 1 - lrow;
+        after = rest < o->lead ? rest : o->lead;
+    }
+    int T = before + n + after;
+    seg = gpm_malloc((size_t)T, sizeof(int));
+    row = gpm_malloc((size_t)T, sizeof(int));
+    kind = gpm_malloc((size_t)T, sizeof(int));
+    pose = gpm_malloc((size_t)D, sizeof(double));
+    act = gpm_malloc((size_t)m->nseq + 1, sizeof(int));
+    wpos = gpm_malloc((size_t)sk->njoints, 3 * sizeof(double));
+    wrot = gpm_malloc((size_t)sk->njoints, 9 * sizeof(double));
+    pts = gpm_malloc((size_t)T * sk->njoints, 2 * sizeof(double));
+    if (!seg || !row || !kind || !pose || !act || !wpos || !wrot || !pts) {
+        rc = GPM_ENOMEM;
+        goto done;
+    }
+    if ((rc = actions_of(m, act, &names, &nact)) < 0) goto done;
+    if ((rc = gpm_mat_init(&R, T, D)) < 0) goto done;
+    for (int t = 0; t < T; t++) {
+        if (t < before || t >= before + n) {
+            int s = t < before ? fseg : lseg;
+            int r = t < before ? frow - before + t : lrow + 1 + (t - before - n);
+            seg[t] = s;
+            row[t] = r;
+            kind[t] = t < before ? 0 : 2;
+            for (int d = 0; d < D; d++) pose[d] = GPM_AT(&m->Y, m->seq[s].start + r, d);
+        } else {
+            if ((rc = gpm_eval_node(m, Pa->nodes[t - before], pose, NULL, &seg[t], &row[t])) < 0) goto done;
+            kind[t] = 1;
+        }
+        for (int d = 0; d < D; d++) GPM_AT(&R, t, d) = pose[d];
+    }
+    {
+        int sq = Pa->from >= 0 && Pa->from < m->nseq ? Pa->from : 0;
+        if ((rc = gpm_feature_decode(&m->layout, sk, &R, 0, T, &m->seq[sq].origin, &clip)) < 0) goto done;
+    }
+    /* Side view of every frame in its own heading frame. */
+    int up = sk->up, fw = (up + 1) % 3, lat = (up + 2) % 3, tj = m->layout.traj_joint;
+    if (tj < 0 || tj >= sk->njoints) tj = 0;
+    double fmin_ = INFINITY, fmax_ = -INFINITY, umin = INFINITY, umax = -INFINITY;
+    for (int t = 0; t < T; t++) {
+        gpm_skeleton_fk(clip->skel, clip->data + (size_t)t * clip->skel->nchan, wpos, wrot);
+        const double *Rr = wrot + 9 * tj;
+        double dl = Rr[lat * 3 + fw], df = Rr[fw * 3 + fw]; /* R e_f, lateral and forward parts */
+        double h = atan2(dl, df), ch = cos(h), sh = sin(h);
+        for (int j = 0; j < sk->njoints; j++) {
+            double pf = wpos[3 * j + fw] - wpos[3 * tj + fw], pl = wpos[3 * j + lat] - wpos[3 * tj + lat];
+            /* R_up(-h): heading h turns forward towards lateral, so undo it. */
+            double f = ch * pf + sh * pl;
+            double uu = wpos[3 * j + up];
+            pts[((size_t)t * sk->njoints + j) * 2] = f;
+            pts[((size_t)t * sk->njoints + j) * 2 + 1] = uu;
+            if (t % o->every == 0) {
+                fmin_ = fmin(fmin_, f);
+                fmax_ = fmax(fmax_, f);
+                umin = fmin(umin, uu);
+                umax = fmax(umax, uu);
+            }
+        }
+    }
+    double height = umax - umin;
+    if (!(height > 1e-9)) height = 1;
+    double sc = o->figure_height / height;
+    double slot = (fmax_ - fmin_) * sc + 14;
+    if (slot < 30) slot = 30;
+    int nfig = (T + o->every - 1) / o->every;
+    double left = 20, top = 50, W = left * 2 + nfig * slot, Hh = top + o->figure_height + 70;
+    if (W < 360) W = 360;
+#undef S
+#undef F
+#define S(str) do { if ((rc = gpm_str_puts(out, str)) < 0) goto done; } while (0)
+#define F(...) do { if ((rc = gpm_str_printf(out, __VA_ARGS__)) < 0) goto done; } while (0)
+    S("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    S("<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"");
+    N(W);
+    S("\" height=\"");
+    N(Hh);
+    S("\" viewBox=\"0 0 ");
+    N(W);
+    S(" ");
+    N(Hh);
+    S("\">\n<title>gpmgm transition strip</title>\n<rect x=\"0\" y=\"0\" width=\"");
+    N(W);
+    S("\" height=\"");
+    N(Hh);
+    S("\" fill=\"#ffffff\"/>\n");
+    F("<text x=\"20\" y=\"24\" font-family=\"sans-serif\" font-size=\"15\">path %d: ", path);
+    E(Pa->from >= 0 && Pa->from < m->nseq ? m->seq[Pa->from].action : "?");
+    S(" -&gt; ");
+    E(Pa->to >= 0 && Pa->to < m->nseq ? m->seq[Pa->to].action : "?");
+    F(" (rank %d, %d transition frames; %d source and %d target frames around it; every %d-th frame, side view)</text>\n",
+      Pa->rank, n, before, after, o->every);
+    /* Ground line at the lowest drawn joint. */
+    double ground = top + o->figure_height;
+    S("<line x1=\"");
+    N(left);
+    S("\" y1=\"");
+    N(ground);
+    S("\" x2=\"");
+    N(W - left);
+    S("\" y2=\"");
+    N(ground);
+    S("\" stroke=\"#bbbbbb\" stroke-width=\"1\"/>\n");
+    int prev_t = -1;
+    for (int k = 0; k < nfig; k++) {
+        int t = k * o->every;
+        double cx = left + slot * k + (0 - fmin_) * sc + 7;
+        /* A seam between the previous drawn frame and this one. */
+        if (prev_t >= 0) {
+            int seam = 0;
+            for (int u = prev_t; u < t; u++)
+                if (!(seg[u] == seg[u + 1] && row[u + 1] == row[u] + 1)) seam = 1;
+            if (seam) {
+                double sx = left + slot * k;
+                S("<line class=\"seam\" x1=\"");
+                N(sx);
+                S("\" y1=\"");
+                N(top - 8);
+                S("\" x2=\"");
+                N(sx);
+                S("\" y2=\"");
+                N(ground + 30);
+                S("\" stroke=\"#e00000\" stroke-width=\"1.2\" stroke-dasharray=\"5,4\"/>\n<text x=\"");
+                N(sx);
+                S("\" y=\"");
+                N(top - 12);
+                S("\" font-family=\"sans-serif\" font-size=\"10\" fill=\"#e00000\" text-anchor=\"middle\">seam</text>\n");
+            }
+        }
+        prev_t = t;
+        const char *col = kind[t] == 1 ? "#000000" : colour(act[kind[t] == 0 ? fseg : lseg]);
+        F("<path class=\"pose\" data-frame=\"%d\" fill=\"none\" stroke=\"%s\" stroke-width=\"2\" stroke-linecap=\"round\" d=\"",
+          t - before, col);
+        int firstseg = 1;
+        for (int j = 0; j < sk->njoints; j++) {
+            int pj = sk->joints[j].parent;
+            if (pj < 0) continue;
+            const double *a = pts + ((size_t)t * sk->njoints + pj) * 2, *b = pts + ((size_t)t * sk->njoints + j) * 2;
+            S(firstseg ? "M" : " M");
+            XY(cx + a[0] * sc, ground - (a[1] - umin) * sc);
+            S(" L");
+            XY(cx + b[0] * sc, ground - (b[1] - umin) * sc);
+            firstseg = 0;
+        }
+        S("\"/>\n<text x=\"");
+        N(cx);
+        S("\" y=\"");
+        N(ground + 18);
+        F("\" font-family=\"sans-serif\" font-size=\"10\" text-anchor=\"middle\">%d</text>\n", t - before);
+    }
+    S("<text x=\"20\" y=\"");
+    N(Hh - 12);
+    S("\" font-family=\"sans-serif\" font-size=\"11\">frame numbers relative to the first transition frame; "
+      "coloured: source / target clip frames, black: transition frames; red dashes: seams</text>\n");
+    S("</svg>\n");
+    rc = 0;
+#undef S
+#undef F
+#undef N
+#undef XY
+#undef E
+done:
+    free(seg);
+    free(row);
+    free(kind);
+    free(pose);
+    free(act);
+    free((void *)names);
+    free(wpos);
+    free(wrot);
+    free(pts);
+    gpm_mat_destroy(&R);
+    gpm_clip_destroy(clip);
+    return rc;
+}

@@ -1,0 +1,169 @@
+/* prune.c: per-pair top-N^p selection of transition paths. */
+#include "prune.h"
+#include "graph_stage.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+void gpm_prune_opt_default(gpm_prune_opt_t *opt)
+{
+    memset(opt, 0, sizeof(*opt));
+    opt->per_pair = 1;
+    opt->distinct_ends = 0;
+}
+
+int gpm_prune_opt_check(const gpm_prune_opt_t *opt)
+{
+    if (opt->per_pair < 1) return gpm_error(GPM_EUSAGE, "prune: per_pair %d, expected >= 1", opt->per_pair);
+    if (opt->distinct_ends != 0 && opt->distinct_ends != 1)
+        return gpm_error(GPM_EUSAGE, "prune: distinct_ends %d, expected 0 or 1", opt->distinct_ends);
+    return 0;
+}
+
+/* qsort is not stable, so the comparator carries the input index as the last key */
+typedef struct {
+    const gpm_prune_item_t *items;
+    size_t idx;
+} ref_t;
+
+static int cmp_ref(const void *pa, const void *pb)
+{
+    const ref_t *ra = pa, *rb = pb;
+    const gpm_prune_item_t *a = &ra->items[ra->idx], *b = &rb->items[rb->idx];
+    if (a->action_a != b->action_a) return a->action_a < b->action_a ? -1 : 1;
+    if (a->action_b != b->action_b) return a->action_b < b->action_b ? -1 : 1;
+    if (a->cost != b->cost) return a->cost < b->cost ? -1 : 1;
+    if (a->start != b->start) return a->start < b->start ? -1 : 1;
+    if (a->end != b->end) return a->end < b->end ? -1 : 1;
+    return (ra->idx > rb->idx) - (ra->idx < rb->idx);
+}
+
+int gpm_prune_select(const gpm_prune_item_t *items, size_t n, const gpm_prune_opt_t *opt,
+                     size_t **keep, size_t *n_keep)
+{
+    int rc;
+    *keep = NULL;
+    *n_keep = 0;
+    if ((rc = gpm_prune_opt_check(opt)) < 0) return rc;
+    for (size_t k = 0; k < n; k++)
+        if (!isfinite(items[k].cost))
+            return gpm_error(GPM_EDATA, "prune: item %zu (%d -> %d) has cost %g, expected finite", k,
+                             items[k].action_a, items[k].action_b, items[k].cost);
+    ref_t *r = gpm_malloc(n ? n : 1, sizeof(ref_t));
+    size_t *out = gpm_malloc(n ? n : 1, sizeof(size_t));
+    if (!r || !out) {
+        free(r);
+        free(out);
+        return GPM_ENOMEM;
+    }
+    for (size_t k = 0; k < n; k++) r[k] = (ref_t){items, k};
+    if (n) qsort(r, n, sizeof(ref_t), cmp_ref);
+    size_t nk = 0;
+    for (size_t k = 0; k < n;) {
+        const gpm_prune_item_t *g = &items[r[k].idx];
+        size_t g0 = nk;
+        for (; k < n && items[r[k].idx].action_a == g->action_a && items[r[k].idx].action_b == g->action_b;
+             k++) {
+            if (nk - g0 >= (size_t)opt->per_pair) continue;
+            const gpm_prune_item_t *it = &items[r[k].idx];
+            int ok = 1;
+            for (size_t m = g0; opt->distinct_ends && m < nk && ok; m++)
+                if (items[out[m]].start == it->start || items[out[m]].end == it->end) ok = 0;
+            if (ok) out[nk++] = r[k].idx;
+        }
+    }
+    free(r);
+    *keep = out;
+    *n_keep = nk;
+    return 0;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* The prune stage (pipeline.h): the action pair of a path is that of its sequences (labels in
+ * first-seen order); the kept paths are ordered by (from, to, cost, start node, end node) and
+ * re-ranked from 0 within each (from, to). */
+
+typedef struct {
+    const gpm_model_path_t *p;
+    size_t idx;
+} kref_t;
+
+static int path_start(const gpm_model_path_t *p) { return p->nnodes ? p->nodes[0] : -1; }
+static int path_end(const gpm_model_path_t *p) { return p->nnodes ? p->nodes[p->nnodes - 1] : -1; }
+
+static int cmp_kref(const void *pa, const void *pb)
+{
+    const kref_t *ra = pa, *rb = pb;
+    const gpm_model_path_t *a = &ra->p[ra->idx], *b = &rb->p[rb->idx];
+    if (a->from != b->from) return a->from < b->from ? -1 : 1;
+    if (a->to != b->to) return a->to < b->to ? -1 : 1;
+    if (a->cost != b->cost) return a->cost < b->cost ? -1 : 1;
+    if (path_start(a) != path_start(b)) return path_start(a) < path_start(b) ? -1 : 1;
+    if (path_end(a) != path_end(b)) return path_end(a) < path_end(b) ? -1 : 1;
+    return (ra->idx > rb->idx) - (ra->idx < rb->idx);
+}
+
+int gpm_stage_prune(gpm_model_t *m, const gpm_pipeline_opts_t *o)
+{
+    int rc, *act = NULL;
+    gpm_prune_item_t *items = NULL;
+    size_t *keep = NULL, nkeep = 0;
+    kref_t *r = NULL;
+    gpm_model_path_t *kept = NULL;
+    unsigned char *used = NULL;
+    if ((rc = gpm_pipeline_opts_check(o)) < 0) return rc;
+    if (m->stage != GPM_STAGE_GRAPH)
+        return gpm_error(GPM_EUSAGE, "prune: the model is at stage %s, expected graph",
+                         gpm_model_stage_name(m->stage));
+    const size_t n = m->npaths > 0 ? (size_t)m->npaths : 0;
+    rc = GPM_ENOMEM;
+    act = gpm_malloc((size_t)m->nseq + 1, sizeof(int));
+    items = gpm_malloc(n + 1, sizeof *items);
+    used = gpm_calloc(n + 1, 1);
+    if (!act || !items || !used) goto done;
+    if ((rc = gpm_stage_seq_actions(m, act)) < 0) goto done;
+    for (size_t k = 0; k < n; k++) {
+        const gpm_model_path_t *P = &m->paths[k];
+        if (P->from < 0 || P->from >= m->nseq || P->to < 0 || P->to >= m->nseq) {
+            rc = gpm_error(GPM_EDATA, "prune: path %zu joins sequences %d and %d of %d", k, P->from, P->to, m->nseq);
+            goto done;
+        }
+        items[k] = (gpm_prune_item_t){act[P->from], act[P->to], path_start(P), path_end(P), P->cost};
+    }
+    if ((rc = gpm_prune_select(items, n, &o->prune, &keep, &nkeep)) < 0) goto done;
+    rc = GPM_ENOMEM;
+    r = gpm_malloc(nkeep + 1, sizeof *r);
+    kept = gpm_malloc(nkeep + 1, sizeof *kept);
+    if (!r || !kept) goto done;
+    for (size_t k = 0; k < nkeep; k++) r[k] = (kref_t){m->paths, keep[k]};
+    if (nkeep) qsort(r, nkeep, sizeof *r, cmp_kref);
+    for (size_t k = 0; k < nkeep; k++) {
+        kept[k] = m->paths[r[k].idx];
+        used[r[k].idx] = 1;
+        kept[k].rank = (k > 0 && kept[k].from == kept[k - 1].from && kept[k].to == kept[k - 1].to)
+                           ? kept[k - 1].rank + 1 : 0;
+    }
+    for (size_t k = 0; k < n; k++)
+        if (!used[k]) {
+            free(m->paths[k].nodes);
+            gpm_mat_destroy(&m->paths[k].points);
+        }
+    free(m->paths);
+    m->paths = nkeep ? kept : NULL;
+    m->npaths = (int)nkeep;
+    if (!nkeep) free(kept);
+    kept = NULL;
+    m->stage = GPM_STAGE_PRUNED;
+    gpm_log(GPM_LOG_INFO, "prune: kept %zu of %zu paths (%d per action pair)", nkeep, n, o->prune.per_pair);
+    rc = 0;
+done:
+    if (rc < 0) gpm_error_wrap(rc, "prune");
+    free(act);
+    free(items);
+    free(used);
+    free(keep);
+    free(r);
+    free(kept);
+    return rc;
+}

@@ -1,0 +1,93 @@
+/* cmd_info.c: `gpmgm info FILE...`: what a clip holds, in the units the rest of gpmgm uses. */
+#include <stdio.h>
+#include <string.h>
+
+#include "cli.h"
+#include "commands.h"
+#include "mocap.h"
+#include "mocap_opts.h"
+
+static void usage(FILE *fp)
+{
+    gpm_mocap_opts_t d;
+    gpm_mocap_opts_init(&d);
+    fprintf(fp,
+            "Usage: gpmgm info [options] CLIP...\n\n"
+            "Print each clip's skeleton (joints, channels), frames, frame rate, duration, length\n"
+            "unit and up axis. CLIP is PATH[:FIRST-LAST] (1-based, inclusive), BVH or AMC, .gz ok.\n\n"
+            "Options:\n");
+    gpm_mocap_opts_help(fp, &d);
+    fprintf(fp, "  -h, --help          this help\n");
+}
+
+static const char *axis_name(int a) { return a == 0 ? "X" : a == 1 ? "Y" : a == 2 ? "Z" : "?"; }
+
+static const char *unit_name(double u)
+{
+    static const struct { double m; const char *name; } units[] = {
+        {1.0, "m"}, {0.01, "cm"}, {0.001, "mm"}, {0.0254, "inch"}, {0.0254 / 0.45, "CMU unit, 1/0.45 inch"},
+    };
+    for (size_t i = 0; i < sizeof units / sizeof units[0]; i++)
+        if (u > units[i].m * (1 - 1e-9) && u < units[i].m * (1 + 1e-9)) return units[i].name;
+    return u > 0 ? "custom" : "unknown";
+}
+
+static void print_info(const char *spec, const gpm_clip_t *c)
+{
+    const gpm_skeleton_t *s = c->skel;
+    int ends = 0, rot = 0, pos = 0;
+    for (int j = 0; j < s->njoints; j++) {
+        ends += s->joints[j].end_site;
+        for (int k = 0; k < s->joints[j].nchan; k++) {
+            if (s->joints[j].chan[k] <= GPM_CH_ZPOS) pos++;
+            else if (s->joints[j].chan[k] <= GPM_CH_ZROT) rot++;
+        }
+    }
+    double h = gpm_skeleton_height(s);
+    printf("file\t%s\n", spec);
+    printf("format\t%s\n", s->source == GPM_SRC_ASF ? "ASF/AMC" : "BVH");
+    if (s->name) printf("skeleton\t%s\n", s->name);
+    printf("joints\t%d\n", s->njoints - ends);
+    printf("end_sites\t%d\n", ends);
+    printf("channels\t%d (%d rotation, %d position)\n", s->nchan, rot, pos);
+    printf("frames\t%d\n", c->nframes);
+    printf("frame_time\t%.8f s (%.6g fps)\n", c->frame_time, 1.0 / c->frame_time);
+    printf("duration\t%.6g s\n", c->nframes * c->frame_time);
+    printf("length_unit\t%.9g m (%s)\n", s->unit_m, unit_name(s->unit_m));
+    printf("up_axis\t%s\n", axis_name(s->up));
+    if (s->unit_m > 0) printf("height\t%.6g units (%.4g m, rest pose)\n", h, h * s->unit_m);
+    else printf("height\t%.6g units (rest pose)\n", h);
+}
+
+int gpm_cmd_info(int argc, char **argv)
+{
+    static const struct option longopts[] = {GPM_MOCAP_LONGOPTS, {"help", no_argument, NULL, 'h'}, {NULL, 0, NULL, 0}};
+    gpm_mocap_opts_t mo;
+    int c, status = GPM_EXIT_OK;
+
+    gpm_mocap_opts_init(&mo);
+    optind = 1;
+    while ((c = getopt_long(argc, argv, "h", longopts, NULL)) != -1) {
+        int r = gpm_mocap_opt("info", c, optarg, &mo);
+        if (r > 0) continue;
+        if (r < 0) return GPM_EXIT_USAGE;
+        if (c == 'h') {
+            usage(stdout);
+            return GPM_EXIT_OK;
+        }
+        return gpm_cli_usage("info", "unknown option");
+    }
+    if (optind >= argc) return gpm_cli_usage("info", "expected at least one clip");
+    for (int i = optind; i < argc; i++) {
+        gpm_clip_t *clip = NULL;
+        int rc = gpm_mocap_read(argv[i], &mo, &clip);
+        if (rc < 0) {
+            status = gpm_cli_fail("info", rc);
+            continue;
+        }
+        if (i > optind) printf("\n");
+        print_info(argv[i], clip);
+        gpm_clip_destroy(clip);
+    }
+    return status;
+}

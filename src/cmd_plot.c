@@ -1,0 +1,115 @@
+/* cmd_plot.c: `gpmgm plot MODEL --latent OUT.svg | --strip OUT.svg [--path K]` (pipeline/plot.h). */
+#include <stdio.h>
+#include <string.h>
+
+#include "cli.h"
+#include "commands.h"
+#include "fileio.h"
+#include "model.h"
+#include "plot.h"
+
+#define CMD "plot"
+
+static void usage(FILE *fp)
+{
+    gpm_plot_opts_t d;
+    gpm_plot_opts_init(&d);
+    fprintf(fp,
+            "Usage: gpmgm plot [options] MODEL (--latent OUT.svg | --strip OUT.svg [--path K])...\n\n"
+            "SVG figures of a model, written atomically:\n"
+            "  --latent: the latent space projected on the first two principal axes of the sample\n"
+            "    points: each action's samples (one colour per action), the interpolated candidates\n"
+            "    (thin grey) and the kept paths (thick, arrow at the end), as in the paper's Fig. 10;\n"
+            "  --strip: stick figures along kept path K with source and target frames around it,\n"
+            "    side view in each pose's heading frame, every N-th frame, seams dashed (Fig. 11).\n\n"
+            "Options:\n"
+            "      --latent FILE   write the latent-space plot to FILE\n"
+            "      --strip FILE    write the pose strip of path K to FILE\n"
+            "      --path K        kept path for --strip, 0-based [0]\n"
+            "      --every N       strip: draw every N-th frame [%d]\n"
+            "      --lead N        strip: source / target frames shown around the path [%d]\n"
+            "      --figure-height PX  strip: pixels per skeleton height [%g]\n"
+            "      --size WxH      latent plot size in pixels [%dx%d]\n"
+            "  -v, --verbose / -q, --quiet\n"
+            "  -h, --help          this help\n",
+            d.every, d.lead, d.figure_height, d.width, d.height);
+}
+
+enum { O_LATENT = 3200, O_STRIP, O_PATH, O_EVERY, O_LEAD, O_FIGH, O_SIZE };
+
+int gpm_cmd_plot(int argc, char **argv)
+{
+    static const struct option longopts[] = {
+        {"latent", required_argument, NULL, O_LATENT}, {"strip", required_argument, NULL, O_STRIP},
+        {"path", required_argument, NULL, O_PATH},     {"every", required_argument, NULL, O_EVERY},
+        {"lead", required_argument, NULL, O_LEAD},     {"figure-height", required_argument, NULL, O_FIGH},
+        {"size", required_argument, NULL, O_SIZE},     GPM_COMMON_LONGOPTS,
+        {NULL, 0, NULL, 0}};
+    gpm_common_opts_t co;
+    gpm_plot_opts_t o;
+    const char *latent = NULL, *strip = NULL;
+    long v, path = 0;
+    int c, r;
+    gpm_common_opts_init(&co);
+    gpm_plot_opts_init(&o);
+    optind = 1;
+    while ((c = getopt_long(argc, argv, GPM_COMMON_SHORTOPTS, longopts, NULL)) != -1) {
+        if ((r = gpm_cli_common_opt(CMD, c, optarg, &co)) > 0) continue;
+        if (r < 0) return GPM_EXIT_USAGE;
+        switch (c) {
+        case 'h': usage(stdout); return GPM_EXIT_OK;
+        case O_LATENT: latent = optarg; break;
+        case O_STRIP: strip = optarg; break;
+        case O_PATH:
+            if (gpm_cli_parse_long(optarg, 0, 1000000000L, &path) < 0)
+                return gpm_cli_usage(CMD, "--path expects a non-negative integer, found '%s'", optarg);
+            break;
+        case O_EVERY:
+            if (gpm_cli_parse_long(optarg, 1, 10000, &v) < 0)
+                return gpm_cli_usage(CMD, "--every expects an integer in [1, 10000], found '%s'", optarg);
+            o.every = (int)v;
+            break;
+        case O_LEAD:
+            if (gpm_cli_parse_long(optarg, 0, 10000, &v) < 0)
+                return gpm_cli_usage(CMD, "--lead expects an integer in [0, 10000], found '%s'", optarg);
+            o.lead = (int)v;
+            break;
+        case O_FIGH:
+            if (gpm_cli_parse_double(optarg, &o.figure_height) < 0 || !(o.figure_height >= 20 && o.figure_height <= 2000))
+                return gpm_cli_usage(CMD, "--figure-height expects a number in [20, 2000], found '%s'", optarg);
+            break;
+        case O_SIZE: {
+            int w, h;
+            char tail;
+            if (sscanf(optarg, "%dx%d%c", &w, &h, &tail) != 2 || w < 200 || h < 200 || w > 20000 || h > 20000)
+                return gpm_cli_usage(CMD, "--size expects WxH with both in [200, 20000], found '%s'", optarg);
+            o.width = w;
+            o.height = h;
+            break;
+        }
+        default: return gpm_cli_usage(CMD, "unknown option");
+        }
+    }
+    if (argc - optind != 1) return gpm_cli_usage(CMD, "expected one model file, found %d argument(s)", argc - optind);
+    if (!latent && !strip) return gpm_cli_usage(CMD, "nothing to do: give --latent FILE and/or --strip FILE");
+    if (co.out) return gpm_cli_usage(CMD, "-o is not used: name the outputs with --latent / --strip");
+    gpm_cli_apply(&co);
+
+    gpm_model_t *m = NULL;
+    gpm_str_t s = GPM_STR_INIT;
+    if ((r = gpm_model_load(argv[optind], &m)) < 0) goto fail;
+    if (latent) {
+        if ((r = gpm_plot_latent(m, &o, &s)) < 0 || (r = gpm_file_save(latent, s.s, s.l)) < 0) goto fail;
+        s.l = 0;
+    }
+    if (strip) {
+        if ((r = gpm_plot_strip(m, (int)path, &o, &s)) < 0 || (r = gpm_file_save(strip, s.s, s.l)) < 0) goto fail;
+    }
+    gpm_model_destroy(&m);
+    gpm_str_free(&s);
+    return GPM_EXIT_OK;
+fail:
+    gpm_model_destroy(&m);
+    gpm_str_free(&s);
+    return gpm_cli_fail(CMD, r);
+}

@@ -1,0 +1,835 @@
+/* cmd_stage.c: the pipeline subcommands: one per stage (endpoints .. refit, export), `build` (all
+ * stages in memory) and the clip form of `fit`. They share ONE option parser over
+ * gpm_pipeline_opts_t, so an option means the same in every command and one flag list (the make
+ * fragment's GPMGM_FLAGS) can be handed to all of them; each command's help lists the options its
+ * stages use, with defaults from gpm_pipeline_opts_init. */
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "cli.h"
+#include "commands.h"
+#include "fileio.h"
+#include "mocap_opts.h"
+#include "model.h"
+#include "pipeline.h"
+#include "textscan.h"
+#include "version.h"
+
+/* Stages whose function is linked into this build. A stage written concurrently by another helper
+ * is switched off here until its function exists, so this file always links; a command whose
+ * stage is off reports that and exits 1. */
+#define HAVE_STAGE_FIT 1
+#define HAVE_STAGE_ENDPOINTS 1
+#define HAVE_STAGE_CONSTRAIN 1
+#define HAVE_STAGE_INTERPOLATE 1
+#define HAVE_STAGE_PROJECT 1
+#define HAVE_STAGE_GRAPH 1
+#define HAVE_STAGE_PRUNE 1
+#define HAVE_STAGE_REFIT 0
+#define HAVE_STAGE_EXPORT 1
+
+typedef int (*stage_fn)(gpm_model_t *m, const gpm_pipeline_opts_t *o);
+
+#if HAVE_STAGE_ENDPOINTS
+#define FN_ENDPOINTS gpm_stage_endpoints
+#else
+#define FN_ENDPOINTS NULL
+#endif
+#if HAVE_STAGE_CONSTRAIN
+#define FN_CONSTRAIN gpm_stage_constrain
+#else
+#define FN_CONSTRAIN NULL
+#endif
+#if HAVE_STAGE_INTERPOLATE
+#define FN_INTERPOLATE gpm_stage_interpolate
+#else
+#define FN_INTERPOLATE NULL
+#endif
+#if HAVE_STAGE_PROJECT
+#define FN_PROJECT gpm_stage_project
+#else
+#define FN_PROJECT NULL
+#endif
+#if HAVE_STAGE_GRAPH
+#define FN_GRAPH gpm_stage_graph
+#else
+#define FN_GRAPH NULL
+#endif
+#if HAVE_STAGE_PRUNE
+#define FN_PRUNE gpm_stage_prune
+#else
+#define FN_PRUNE NULL
+#endif
+#if HAVE_STAGE_REFIT
+#define FN_REFIT gpm_stage_refit
+#else
+#define FN_REFIT NULL
+#endif
+
+/* One bit per stage, in pipeline order; an option's `used` mask says which stages read it. */
+enum {
+    U_FIT = 1 << 0, U_ENDPOINTS = 1 << 1, U_CONSTRAIN = 1 << 2, U_INTERPOLATE = 1 << 3,
+    U_PROJECT = 1 << 4, U_GRAPH = 1 << 5, U_PRUNE = 1 << 6, U_REFIT = 1 << 7, U_EXPORT = 1 << 8,
+    U_BUILD = 1 << 9, /* build-only settings */
+    U_ALL = (1 << 10) - 1
+};
+#define NSTAGES 9
+
+typedef struct {
+    const char *name;  /* command and stage name */
+    unsigned bit;
+    stage_fn fn;       /* model -> model stages; NULL for fit/export or a stage not in the build */
+    int available;
+    const char *what;  /* one paragraph for --help */
+} stage_t;
+
+static const stage_t stages[NSTAGES] = {
+    {"fit", U_FIT, NULL, HAVE_STAGE_FIT,
+     "Fit one GPDM to all clips together, grouped by action (pipeline/fit.c)."},
+    {"endpoints", U_ENDPOINTS, FN_ENDPOINTS, HAVE_STAGE_ENDPOINTS,
+     "Find transition end points: local minima of the latent position + velocity distance of\n"
+     "eq. (1) over frame pairs of different actions."},
+    {"constrain", U_CONSTRAIN, FN_CONSTRAIN, HAVE_STAGE_CONSTRAIN,
+     "Refit the GPDM with a topological prior pulling each end-point pair together."},
+    {"interpolate", U_INTERPOLATE, FN_INTERPOLATE, HAVE_STAGE_INTERPOLATE,
+     "Blend candidate transition segments around each end-point pair (S frames either side)."},
+    {"project", U_PROJECT, FN_PROJECT, HAVE_STAGE_PROJECT,
+     "Map the candidate poses to latent points with the inverse mapping f_O^-1."},
+    {"graph", U_GRAPH, FN_GRAPH, HAVE_STAGE_GRAPH,
+     "Build the latent motion graph of eq. (2) and search the cheapest paths between sample poses\n"
+     "of different actions."},
+    {"prune", U_PRUNE, FN_PRUNE, HAVE_STAGE_PRUNE,
+     "Keep the N^p cheapest paths per ordered action pair."},
+    {"refit", U_REFIT, FN_REFIT, HAVE_STAGE_REFIT,
+     "Recompute the mappings f_O and f_D with the kept transition points added (sample X fixed)."},
+    {"export", U_EXPORT, NULL, HAVE_STAGE_EXPORT,
+     "Write one BVH per kept path into DIR (named FROM-TO-K.bvh) and, last, the index file\n"
+     "(the make target)."},
+};
+
+/* ---- the shared option table ----------------------------------------------------------------- */
+
+enum {
+    O_METHOD = 3001, O_FPS, O_ITERS, O_BALANCED, O_MINSEP, O_MAXPP, O_MAXCELLS, O_CITERS, O_CWEIGHT,
+    O_SAMPLES, O_INTERP, O_KNN, O_RADIUS, O_WD, O_WA, O_WL, O_MAXJ, O_NP, O_DISTINCT, O_LEADIN,
+    O_LEADOUT,
+    /* structural options, accepted only where they make sense */
+    O_ACTION = 3101, O_ACTIONS, O_INDEX, O_DIR = 'd'
+};
+
+typedef struct {
+    const char *name;
+    int has_arg;
+    int id;
+    const char *arg;   /* metavariable, NULL for a flag */
+    unsigned used;
+    const char *help;
+} popt_t;
+
+static const popt_t popts[] = {
+    {"method", required_argument, O_METHOD, "M", U_GRAPH | U_BUILD,
+     "gpdm (build stops after fit), tgpdm-mg (baseline: observation-space\n"
+     "                            motion graph) or gpmgm (latent motion graph)"},
+    {"fps", required_argument, O_FPS, "F", U_FIT, "resample clips to F frames/s before fitting; 0 keeps their rate"},
+    {"iters", required_argument, O_ITERS, "N", U_FIT, "optimiser iterations"},
+    {"balanced", no_argument, O_BALANCED, NULL, U_FIT, "lambda = D/q (balanced GPDM)"},
+    {"min-separation", required_argument, O_MINSEP, "N", U_ENDPOINTS,
+     "end points closer than N frames in both frames collapse"},
+    {"max-per-pair", required_argument, O_MAXPP, "K", U_ENDPOINTS, "end points kept per ordered action pair; 0 = all"},
+    {"max-cells", required_argument, O_MAXCELLS, "N", U_ENDPOINTS, "cap on one sequence pair's cost grid"},
+    {"constrain-iters", required_argument, O_CITERS, "N", U_CONSTRAIN, "iterations of the constrained refit"},
+    {"constrain-weight", required_argument, O_CWEIGHT, "W", U_CONSTRAIN,
+     "strength of the topological prior; 0 = the stage's default"},
+    {"samples", required_argument, O_SAMPLES, "N", U_INTERPOLATE | U_PROJECT | U_GRAPH,
+     "-S N: sample frames before and after each end point"},
+    {"interp", required_argument, O_INTERP, "I", U_INTERPOLATE, "pose blending: slerp or expmap"},
+    {"k-nearest", required_argument, O_KNN, "N", U_GRAPH, "graph neighbours per latent point; 0 = use --radius"},
+    {"radius", required_argument, O_RADIUS, "R", U_GRAPH, "neighbourhood radius when --k-nearest is 0"},
+    {"w-length", required_argument, O_WD, "W", U_GRAPH, "weight of the segment-length term of eq. (2)"},
+    {"w-angle", required_argument, O_WA, "W", U_GRAPH, "weight of the turning-angle term"},
+    {"w-variance", required_argument, O_WL, "W", U_GRAPH, "weight of the GP-variance term"},
+    {"max-junctions", required_argument, O_MAXJ, "N", U_GRAPH, "cap on the graph's junctions"},
+    {"paths-per-pair", required_argument, O_NP, "N", U_PRUNE, "N^p: paths kept per ordered action pair"},
+    {"distinct-ends", no_argument, O_DISTINCT, NULL, U_PRUNE,
+     "a kept path may not share its start or end with a cheaper one"},
+    {"lead-in", required_argument, O_LEADIN, "N", U_EXPORT, "source-action frames before each transition"},
+    {"lead-out", required_argument, O_LEADOUT, "N", U_EXPORT, "target-action frames after each transition"},
+};
+#define NPOPTS (sizeof popts / sizeof popts[0])
+
+static const char *method_name(gpm_method_t m)
+{
+    return m == GPM_METHOD_GPDM ? "gpdm" : m == GPM_METHOD_TGPDM_MG ? "tgpdm-mg" : "gpmgm";
+}
+
+/* The default of option id, as text, from the real defaults struct. */
+static void default_text(int id, const gpm_pipeline_opts_t *d, char *buf, size_t n)
+{
+    switch (id) {
+    case O_METHOD: snprintf(buf, n, "%s", method_name(d->method)); break;
+    case O_FPS: snprintf(buf, n, "%g", d->fps); break;
+    case O_ITERS: snprintf(buf, n, "%d", d->iters); break;
+    case O_BALANCED: snprintf(buf, n, "%s", d->balanced ? "on" : "off"); break;
+    case O_MINSEP: snprintf(buf, n, "%d", d->endpoints.min_separation); break;
+    case O_MAXPP: snprintf(buf, n, "%d", d->endpoints.max_per_pair); break;
+    case O_MAXCELLS: snprintf(buf, n, "%zu", d->endpoints.max_cells); break;
+    case O_CITERS: snprintf(buf, n, "%d", d->constrain_iters); break;
+    case O_CWEIGHT: snprintf(buf, n, "%g", d->constrain_weight); break;
+    case O_SAMPLES: snprintf(buf, n, "%d", d->S); break;
+    case O_INTERP: snprintf(buf, n, "%s", d->interp == GPM_INTERP_EXPMAP ? "expmap" : "slerp"); break;
+    case O_KNN: snprintf(buf, n, "%d", d->graph.k_nearest); break;
+    case O_RADIUS: snprintf(buf, n, "%g", d->graph.radius); break;
+    case O_WD: snprintf(buf, n, "%g", d->graph.w_d); break;
+    case O_WA: snprintf(buf, n, "%g", d->graph.w_a); break;
+    case O_WL: snprintf(buf, n, "%g", d->graph.w_l); break;
+    case O_MAXJ: snprintf(buf, n, "%zu", d->graph.max_junctions); break;
+    case O_NP: snprintf(buf, n, "%d", d->prune.per_pair); break;
+    case O_DISTINCT: snprintf(buf, n, "%s", d->prune.distinct_ends ? "on" : "off"); break;
+    case O_LEADIN: snprintf(buf, n, "%d", d->lead_in); break;
+    case O_LEADOUT: snprintf(buf, n, "%d", d->lead_out); break;
+    default: snprintf(buf, n, "?"); break;
+    }
+}
+
+static int int_opt(const char *cmd, const char *name, const char *arg, long lo, long hi, int *out)
+{
+    long v;
+    if (gpm_cli_parse_long(arg, lo, hi, &v) < 0) {
+        gpm_cli_usage(cmd, "--%s expects an integer in [%ld, %ld], found '%s'", name, lo, hi, arg);
+        return -1;
+    }
+    *out = (int)v;
+    return 1;
+}
+
+static int size_opt(const char *cmd, const char *name, const char *arg, size_t *out)
+{
+    long v;
+    if (gpm_cli_parse_long(arg, 1, 2147483647L, &v) < 0) {
+        gpm_cli_usage(cmd, "--%s expects a positive integer, found '%s'", name, arg);
+        return -1;
+    }
+    *out = (size_t)v;
+    return 1;
+}
+
+static int dbl_opt(const char *cmd, const char *name, const char *arg, double *out)
+{
+    double v;
+    if (gpm_cli_parse_double(arg, &v) < 0 || v < 0) {
+        gpm_cli_usage(cmd, "--%s expects a number >= 0, found '%s'", name, arg);
+        return -1;
+    }
+    *out = v;
+    return 1;
+}
+
+/* 1 handled, 0 not a pipeline option, -1 bad value (usage message printed). */
+static int pipeline_opt(const char *cmd, int c, const char *arg, gpm_pipeline_opts_t *o)
+{
+    switch (c) {
+    case O_METHOD:
+        if (strcmp(arg, "gpdm") == 0) o->method = GPM_METHOD_GPDM;
+        else if (strcmp(arg, "tgpdm-mg") == 0) o->method = GPM_METHOD_TGPDM_MG;
+        else if (strcmp(arg, "gpmgm") == 0) o->method = GPM_METHOD_GPMGM;
+        else {
+            gpm_cli_usage(cmd, "--method expects gpdm, tgpdm-mg or gpmgm, found '%s'", arg);
+            return -1;
+        }
+        return 1;
+    case O_FPS:
+        if (gpm_cli_parse_double(arg, &o->fps) < 0 || o->fps < 0 || o->fps > 1000) {
+            gpm_cli_usage(cmd, "--fps expects a frame rate in [0, 1000], found '%s'", arg);
+            return -1;
+        }
+        return 1;
+    case O_ITERS: return int_opt(cmd, "iters", arg, 0, 100000000L, &o->iters);
+    case O_BALANCED: o->balanced = 1; return 1;
+    case O_MINSEP: return int_opt(cmd, "min-separation", arg, 0, 1000000L, &o->endpoints.min_separation);
+    case O_MAXPP: return int_opt(cmd, "max-per-pair", arg, 0, 1000000L, &o->endpoints.max_per_pair);
+    case O_MAXCELLS: return size_opt(cmd, "max-cells", arg, &o->endpoints.max_cells);
+    case O_CITERS: return int_opt(cmd, "constrain-iters", arg, 0, 100000000L, &o->constrain_iters);
+    case O_CWEIGHT: return dbl_opt(cmd, "constrain-weight", arg, &o->constrain_weight);
+    case O_SAMPLES: return int_opt(cmd, "samples", arg, 1, 10000, &o->S);
+    case O_INTERP:
+        if (strcmp(arg, "slerp") == 0) o->interp = GPM_INTERP_SLERP;
+        else if (strcmp(arg, "expmap") == 0) o->interp = GPM_INTERP_EXPMAP;
+        else {
+            gpm_cli_usage(cmd, "--interp expects slerp or expmap, found '%s'", arg);
+            return -1;
+        }
+        return 1;
+    case O_KNN: return int_opt(cmd, "k-nearest", arg, 0, 100000, &o->graph.k_nearest);
+    case O_RADIUS: return dbl_opt(cmd, "radius", arg, &o->graph.radius);
+    case O_WD: return dbl_opt(cmd, "w-length", arg, &o->graph.w_d);
+    case O_WA: return dbl_opt(cmd, "w-angle", arg, &o->graph.w_a);
+    case O_WL: return dbl_opt(cmd, "w-variance", arg, &o->graph.w_l);
+    case O_MAXJ: return size_opt(cmd, "max-junctions", arg, &o->graph.max_junctions);
+    case O_NP: return int_opt(cmd, "paths-per-pair", arg, 1, 1000000L, &o->prune.per_pair);
+    case O_DISTINCT: o->prune.distinct_ends = 1; return 1;
+    case O_LEADIN: return int_opt(cmd, "lead-in", arg, 0, 1000000L, &o->lead_in);
+    case O_LEADOUT: return int_opt(cmd, "lead-out", arg, 0, 1000000L, &o->lead_out);
+    default: return 0;
+    }
+}
+
+/* ---- the commands ------------------------------------------------------------------------------ */
+
+enum { K_MODEL, K_EXPORT, K_BUILD, K_FIT };
+
+typedef struct {
+    const char *name;
+    int kind;
+    unsigned used;       /* stages whose options the help lists */
+    const char *synopsis;
+} command_t;
+
+static const command_t cmd_fit = {"fit", K_FIT, U_FIT,
+                                  "gpmgm fit (--action LABEL CLIP... [--action ...] | --actions FILE) [options] -o MODEL.xml"};
+static const command_t cmd_build = {"build", K_BUILD, U_ALL,
+                                    "gpmgm build (--action LABEL CLIP... [--action ...] | --actions FILE) [options]\n"
+                                    "                   -o MODEL.xml [-d DIR [--index FILE]]"};
+static const command_t cmd_export = {"export", K_EXPORT, U_EXPORT, "gpmgm export IN.xml -d DIR [-o INDEX.tsv] [options]"};
+
+static const stage_t *stage_named(const char *name)
+{
+    for (int i = 0; i < NSTAGES; i++)
+        if (strcmp(stages[i].name, name) == 0) return &stages[i];
+    return NULL;
+}
+
+static void missing_stages(FILE *fp)
+{
+    int n = 0;
+    for (int i = 0; i < NSTAGES; i++)
+        if (!stages[i].available) fprintf(fp, "%s %s", n++ ? "," : "\nNOTE: stages not in this build:", stages[i].name);
+    if (n) fputc('\n', fp);
+}
+
+static const char clip_help[] =
+    "Clips:\n"
+    "      --action LABEL CLIP...  the clips that follow (PATH[:FIRST-LAST], BVH or ASF/AMC,\n"
+    "                            .gz ok) show action LABEL; repeat for each action\n"
+    "      --actions FILE        the same from a file: one 'LABEL PATH[:FIRST-LAST]' a line,\n"
+    "                            '#' comments, blank lines ignored, paths relative to FILE's folder\n";
+
+static void print_options(FILE *fp, unsigned used, int grouped)
+{
+    gpm_pipeline_opts_t d;
+    gpm_pipeline_opts_init(&d);
+    for (int s = 0; s <= NSTAGES; s++) {
+        unsigned bit = s < NSTAGES ? stages[s].bit : U_BUILD;
+        int shown = 0;
+        for (size_t i = 0; i < NPOPTS; i++) {
+            const popt_t *p = &popts[i];
+            char def[64], left[64];
+            /* each option once: under the first stage of this command that uses it */
+            unsigned mine = p->used & used;
+            if (!mine || (mine & (unsigned)-(int)mine) != bit) continue;
+            if (grouped && !shown++) fprintf(fp, "  %s:\n", s < NSTAGES ? stages[s].name : "build");
+            default_text(p->id, &d, def, sizeof def);
+            if (p->id == O_SAMPLES)
+                snprintf(left, sizeof left, "-S, --samples N");
+            else
+                snprintf(left, sizeof left, "    --%s%s%s", p->name, p->arg ? " " : "", p->arg ? p->arg : "");
+            const char *h = p->id == O_SAMPLES ? p->help + 6 : p->help;
+            fprintf(fp, "  %-24s  %s [%s]\n", left, h, def);
+        }
+    }
+}
+
+static void usage(FILE *fp, const command_t *c, const stage_t *st)
+{
+    gpm_mocap_opts_t md;
+    fprintf(fp, "Usage: %s\n\n", c->synopsis);
+    if (c->kind == K_BUILD)
+        fputs("Run the whole pipeline in memory: fit, endpoints, constrain, interpolate, project, graph,\n"
+              "prune, refit (--method gpdm stops after fit), then save the model; with -d DIR also\n"
+              "export the transition clips and DIR/index.tsv. Progress per stage on stderr; with -v a\n"
+              "final line with real and CPU time and peak RSS.\n",
+              fp);
+    else if (c->kind == K_FIT)
+        fputs("Fit one GPDM to all clips together, grouped by action, and save a stage-fit model\n"
+              "(the clip form of `gpmgm fit`; see pipeline.h).\n",
+              fp);
+    else {
+        fputs(st->what, fp);
+        if (c->kind == K_MODEL)
+            fputs("\nReads a model at the previous stage, saves it raised to this one ('-' = stdin/stdout).\n", fp);
+        else
+            fputs("\n-o defaults to DIR/index.tsv.\n", fp);
+    }
+    if (c->kind == K_BUILD || c->kind == K_FIT) {
+        fputc('\n', fp);
+        fputs(clip_help, fp);
+        gpm_mocap_opts_init(&md);
+        gpm_mocap_opts_help(fp, &md);
+    }
+    fprintf(fp, "\nPipeline options used here (every pipeline option is accepted by every stage command,\n"
+                "so one flag list can serve all; see 'gpmgm help build' for the full list):\n");
+    print_options(fp, c->used, c->kind == K_BUILD);
+    if (c->kind == K_EXPORT || c->kind == K_BUILD)
+        fputs("\n  -d, --dir DIR             folder for the transition BVHs (created if missing)\n", fp);
+    if (c->kind == K_BUILD)
+        fputs("      --index FILE          index file of the export [DIR/index.tsv]\n", fp);
+    fputs("\nCommon options:\n", fp);
+    fputs(GPM_COMMON_HELP, fp);
+    missing_stages(fp);
+}
+
+/* ---- parsed arguments ---------------------------------------------------------------------------- */
+
+typedef struct {
+    gpm_common_opts_t co;
+    gpm_pipeline_opts_t po;
+    gpm_mocap_opts_t mo;
+    const char *input;      /* model stages: IN.xml */
+    const char *dir;        /* -d */
+    const char *index;      /* --index */
+    gpm_fit_clip_t *clips;  /* action and spec owned (strdup) */
+    int nclips, cap;
+    int have_action;        /* an --action was seen (clips follow it) */
+    const char *actions_file;
+} args_t;
+
+static void args_free(args_t *a)
+{
+    for (int i = 0; i < a->nclips; i++) {
+        free((char *)a->clips[i].action);
+        free((char *)a->clips[i].spec);
+    }
+    free(a->clips);
+    a->clips = NULL;
+    a->nclips = a->cap = 0;
+}
+
+/* Append a clip (both strings copied; spec is dir/spec when dir is given and spec is relative). */
+static int add_clip(args_t *a, const char *action, const char *spec, size_t speclen, const char *dir)
+{
+    if (a->nclips == a->cap) {
+        int ncap = a->cap ? 2 * a->cap : 8;
+        gpm_fit_clip_t *p = gpm_realloc(a->clips, (size_t)ncap, sizeof *p);
+        if (!p) return GPM_ENOMEM;
+        a->clips = p;
+        a->cap = ncap;
+    }
+    size_t dl = (dir && spec[0] != '/') ? strlen(dir) + 1 : 0;
+    char *s = gpm_malloc(dl + speclen + 1, 1), *act = gpm_strdup(action);
+    if (!s || !act) {
+        free(s);
+        free(act);
+        return GPM_ENOMEM;
+    }
+    if (dl) {
+        memcpy(s, dir, dl - 1);
+        s[dl - 1] = '/';
+    }
+    memcpy(s + dl, spec, speclen);
+    s[dl + speclen] = '\0';
+    a->clips[a->nclips].action = act;
+    a->clips[a->nclips].spec = s;
+    a->nclips++;
+    return 0;
+}
+
+static int label_ok(const char *s, size_t n)
+{
+    if (n == 0 || n > 64) return 0;
+    for (size_t i = 0; i < n; i++)
+        if (!(s[i] == '-' || s[i] == '_' || s[i] == '.' || (s[i] >= '0' && s[i] <= '9') ||
+              (s[i] >= 'a' && s[i] <= 'z') || (s[i] >= 'A' && s[i] <= 'Z')))
+            return 0;
+    return 1;
+}
+
+/* Check a clip spec's range and that its file can be opened; errors name where the spec came from
+ * (sc for an actions file, NULL for the command line). */
+static int check_spec(const gpm_scan_t *sc, const char *spec)
+{
+    char path[4096];
+    long first, last;
+    struct stat st;
+    if (gpm_clipspec_parse(spec, path, sizeof path, &first, &last) < 0) {
+        if (sc) return gpm_scan_error(sc, "expected PATH[:FIRST-LAST], found '%s' (%s)", spec, gpm_last_error());
+        return gpm_error(GPM_EUSAGE, "clip '%s': %s", spec, gpm_last_error());
+    }
+    if (stat(path, &st) != 0 || !S_ISREG(st.st_mode)) {
+        if (sc) return gpm_scan_error(sc, "cannot open clip '%s': %s", path, stat(path, &st) != 0 ? strerror(errno) : "not a regular file");
+        return gpm_error(GPM_EIO, "cannot open clip '%s': %s", path, stat(path, &st) != 0 ? strerror(errno) : "not a regular file");
+    }
+    return 0;
+}
+
+/* Read an actions file: one `label path[:first-last]` a line, '#' comments, paths relative to the
+ * file's folder. Errors read "file:line: ...". */
+static int read_actions(args_t *a, const char *file)
+{
+    char *buf = NULL, *dir = NULL;
+    size_t len;
+    int rc, n0 = a->nclips;
+    gpm_scan_t sc;
+    if ((rc = gpm_file_slurp(file, &buf, &len)) < 0) return rc;
+    const char *slash = strrchr(file, '/');
+    if (slash && strcmp(file, "-") != 0) {
+        size_t dl = (size_t)(slash - file);
+        if (!(dir = gpm_malloc(dl + 2, 1))) {
+            free(buf);
+            return GPM_ENOMEM;
+        }
+        memcpy(dir, file, dl ? dl : 1); /* "/x.txt" -> "/" */
+        dir[dl ? dl : 1] = '\0';
+        if (strcmp(dir, "/") == 0) dir[0] = '\0'; /* joined as "" + "/" + spec */
+    }
+    gpm_scan_init(&sc, file, buf, len);
+    while (!gpm_scan_eof(&sc)) {
+        const char *lab, *spec, *extra;
+        size_t ll, sl, el;
+        gpm_scan_blank(&sc);
+        if (gpm_scan_at_eol(&sc) || *sc.p == '#') {
+            gpm_scan_skip_line(&sc);
+            continue;
+        }
+        char q[40];
+        if (!gpm_scan_token(&sc, &lab, &ll)) break;
+        if (!label_ok(lab, ll)) {
+            rc = gpm_scan_error(&sc, "expected an action label (letters, digits, - _ .), found %s",
+                                gpm_tok_quote(lab, ll, q, sizeof q));
+            goto fail;
+        }
+        if (!gpm_scan_token(&sc, &spec, &sl) || spec[0] == '#') {
+            rc = gpm_scan_error(&sc, "expected 'LABEL PATH[:FIRST-LAST]', found only the label %s",
+                                gpm_tok_quote(lab, ll, q, sizeof q));
+            goto fail;
+        }
+        if (gpm_scan_token(&sc, &extra, &el) && extra[0] != '#') {
+            rc = gpm_scan_error(&sc, "expected 'LABEL PATH[:FIRST-LAST]', found an extra field %s (paths with blanks are not supported)",
+                                gpm_tok_quote(extra, el, q, sizeof q));
+            goto fail;
+        }
+        char label[72];
+        memcpy(label, lab, ll);
+        label[ll] = '\0';
+        if ((rc = add_clip(a, label, spec, sl, dir)) < 0) goto fail;
+        if ((rc = check_spec(&sc, a->clips[a->nclips - 1].spec)) < 0) goto fail;
+        gpm_scan_skip_line(&sc);
+    }
+    if (a->nclips == n0) {
+        rc = gpm_error(GPM_EDATA, "%s: expected at least one 'LABEL PATH[:FIRST-LAST]' line, found none", file);
+        goto fail;
+    }
+    free(buf);
+    free(dir);
+    return 0;
+fail:
+    free(buf);
+    free(dir);
+    return rc;
+}
+
+/* Parse argv for command c. Returns -1 to go on, else the exit code to return (help, usage). */
+static int parse_args(const command_t *c, const stage_t *st, int argc, char **argv, args_t *a)
+{
+    static struct option longopts[NPOPTS + 24];
+    static const struct option fixed[] = {
+        GPM_COMMON_LONGOPTS, GPM_MOCAP_LONGOPTS,
+        {"action", required_argument, NULL, O_ACTION}, {"actions", required_argument, NULL, O_ACTIONS},
+        {"dir", required_argument, NULL, O_DIR}, {"index", required_argument, NULL, O_INDEX},
+        {NULL, 0, NULL, 0}};
+    size_t n = 0;
+    for (size_t i = 0; i < NPOPTS; i++)
+        longopts[n++] = (struct option){popts[i].name, popts[i].has_arg, NULL, popts[i].id};
+    for (size_t i = 0; i < sizeof fixed / sizeof fixed[0]; i++) longopts[n++] = fixed[i];
+
+    const char *cmd = c->name;
+    const char *action = NULL;
+    int clips_ok = c->kind == K_BUILD || c->kind == K_FIT;
+    int opt, r;
+    memset(a, 0, sizeof *a);
+    gpm_common_opts_init(&a->co);
+    gpm_pipeline_opts_init(&a->po);
+    gpm_mocap_opts_init(&a->mo);
+    optind = 1;
+    /* Leading '-': positionals come back in order as option 1, so clips stay with their --action. */
+    while ((opt = getopt_long(argc, argv, "-d:S:" GPM_COMMON_SHORTOPTS, longopts, NULL)) != -1) {
+        if ((r = gpm_cli_common_opt(cmd, opt, optarg, &a->co)) > 0) continue;
+        if (r < 0) return GPM_EXIT_USAGE;
+        if ((r = pipeline_opt(cmd, opt == 'S' ? O_SAMPLES : opt, optarg, &a->po)) > 0) continue;
+        if (r < 0) return GPM_EXIT_USAGE;
+        if ((r = gpm_mocap_opt(cmd, opt, optarg, &a->mo)) > 0) continue;
+        if (r < 0) return GPM_EXIT_USAGE;
+        switch (opt) {
+        case 'h': usage(stdout, c, st); return GPM_EXIT_OK;
+        case 1:
+            if (clips_ok) {
+                if (!action) return gpm_cli_usage(cmd, "clip '%s' comes before any --action LABEL", optarg);
+                if (add_clip(a, action, optarg, strlen(optarg), NULL) < 0) return gpm_cli_fail(cmd, GPM_ENOMEM);
+                if (check_spec(NULL, optarg) < 0) return gpm_cli_fail(cmd, GPM_EIO);
+            } else {
+                if (a->input) return gpm_cli_usage(cmd, "one input model expected, found a second: '%s'", optarg);
+                a->input = optarg;
+            }
+            break;
+        case O_ACTION:
+            if (!clips_ok) return gpm_cli_usage(cmd, "--action belongs to fit and build");
+            if (!label_ok(optarg, strlen(optarg)))
+                return gpm_cli_usage(cmd, "--action expects a label (letters, digits, - _ .), found '%s'", optarg);
+            if (action && a->nclips == 0) return gpm_cli_usage(cmd, "--action %s has no clips", action);
+            if (action && strcmp(a->clips[a->nclips - 1].action, action) != 0)
+                return gpm_cli_usage(cmd, "--action %s has no clips", action);
+            action = optarg;
+            a->have_action = 1;
+            break;
+        case O_ACTIONS:
+            if (!clips_ok) return gpm_cli_usage(cmd, "--actions belongs to fit and build");
+            if (a->actions_file) return gpm_cli_usage(cmd, "--actions given twice");
+            a->actions_file = optarg;
+            break;
+        case O_DIR:
+            if (c->kind != K_EXPORT && c->kind != K_BUILD) return gpm_cli_usage(cmd, "-d belongs to export and build");
+            a->dir = optarg;
+            break;
+        case O_INDEX:
+            if (c->kind != K_BUILD) return gpm_cli_usage(cmd, "--index belongs to build (export takes -o)");
+            a->index = optarg;
+            break;
+        default: return gpm_cli_usage(cmd, "unknown option");
+        }
+    }
+    for (; optind < argc; optind++) { /* after "--" */
+        if (clips_ok || a->input) return gpm_cli_usage(cmd, "unexpected argument '%s'", argv[optind]);
+        a->input = argv[optind];
+    }
+    if (action && (a->nclips == 0 || strcmp(a->clips[a->nclips - 1].action, action) != 0))
+        return gpm_cli_usage(cmd, "--action %s has no clips", action);
+    if (clips_ok) {
+        if (a->have_action && a->actions_file) return gpm_cli_usage(cmd, "--action and --actions exclude each other");
+        if (!a->have_action && !a->actions_file) return gpm_cli_usage(cmd, "clips are required: --action LABEL CLIP... or --actions FILE");
+    } else if (!a->input) {
+        return gpm_cli_usage(cmd, "an input model is required (IN.xml)");
+    }
+    if (c->kind == K_EXPORT) {
+        if (!a->dir) return gpm_cli_usage(cmd, "-d DIR is required");
+    } else if (!a->co.out) {
+        return gpm_cli_usage(cmd, "-o MODEL.xml is required");
+    }
+    if (a->index && !a->dir) return gpm_cli_usage(cmd, "--index needs -d DIR");
+    if (c->kind == K_BUILD && a->dir && a->po.method == GPM_METHOD_GPDM)
+        return gpm_cli_usage(cmd, "-d: --method gpdm has no transitions to export");
+    a->po.seed = a->co.seed;
+    if (gpm_pipeline_opts_check(&a->po) < 0) return gpm_cli_usage(cmd, "%s", gpm_last_error());
+    if (a->actions_file) {
+        int rc = read_actions(a, a->actions_file);
+        if (rc < 0) return gpm_cli_fail(cmd, rc == GPM_EUSAGE ? GPM_EDATA : rc);
+    }
+    gpm_cli_apply(&a->co);
+    return -1;
+}
+
+/* mkdir -p. 0 or GPM_EIO with the message recorded. */
+#if HAVE_STAGE_EXPORT
+static int make_dirs(const char *path)
+{
+    char buf[4096];
+    size_t n = strlen(path);
+    if (n == 0 || n >= sizeof buf) return gpm_error(GPM_EIO, "bad folder name '%s'", path);
+    memcpy(buf, path, n + 1);
+    for (size_t i = 1; i <= n; i++) {
+        if (buf[i] != '/' && buf[i] != '\0') continue;
+        char save = buf[i];
+        buf[i] = '\0';
+        if (mkdir(buf, 0777) != 0 && errno != EEXIST)
+            return gpm_error(GPM_EIO, "cannot create folder '%s': %s", buf, strerror(errno));
+        buf[i] = save;
+    }
+    struct stat st;
+    if (stat(path, &st) != 0 || !S_ISDIR(st.st_mode)) return gpm_error(GPM_EIO, "'%s' is not a folder", path);
+    return 0;
+}
+#endif
+
+/* Provenance of a model this run wrote from clips: the command line and version, or none. */
+static int set_provenance(gpm_model_t *m, const gpm_common_opts_t *co, int fresh)
+{
+    if (co->no_provenance) {
+        free(m->fit.command);
+        free(m->fit.tool_version);
+        m->fit.command = m->fit.tool_version = NULL;
+        return 0;
+    }
+    if (!fresh) return 0;
+    char *cmdline = gpm_strdup(gpm_cli_command_line()), *ver = gpm_strdup(GPM_VERSION);
+    if (!cmdline || !ver) {
+        free(cmdline);
+        free(ver);
+        return GPM_ENOMEM;
+    }
+    free(m->fit.command);
+    free(m->fit.tool_version);
+    m->fit.command = cmdline;
+    m->fit.tool_version = ver;
+    return 0;
+}
+
+static int run_fit(const args_t *a, gpm_model_t **m)
+{
+#if HAVE_STAGE_FIT
+    int rc = gpm_stage_fit(a->clips, a->nclips, &a->mo, &a->po, m);
+    if (rc < 0) return rc;
+    if ((rc = set_provenance(*m, &a->co, 1)) < 0) gpm_model_destroy(m);
+    return rc;
+#else
+    (void)a;
+    *m = NULL;
+    return gpm_error(GPM_EDATA, "stage fit is not in this build");
+#endif
+}
+
+static int run_export(const gpm_model_t *m, const gpm_pipeline_opts_t *o, const char *dir, const char *index)
+{
+#if HAVE_STAGE_EXPORT
+    int rc;
+    char buf[4096];
+    if ((rc = make_dirs(dir)) < 0) return rc;
+    if (!index) {
+        if ((size_t)snprintf(buf, sizeof buf, "%s/index.tsv", dir) >= sizeof buf)
+            return gpm_error(GPM_EUSAGE, "folder name too long: '%s'", dir);
+        index = buf;
+    }
+    return gpm_stage_export(m, o, dir, index);
+#else
+    (void)m, (void)o, (void)dir, (void)index;
+    return gpm_error(GPM_EDATA, "stage export is not in this build");
+#endif
+}
+
+/* endpoints .. refit: model in, stage, model out. */
+static int stage_command(const char *name, int argc, char **argv)
+{
+    const stage_t *st = stage_named(name);
+    command_t c = {name, K_MODEL, st->bit, NULL};
+    char syn[128];
+    snprintf(syn, sizeof syn, "gpmgm %s IN.xml [options] -o OUT.xml", name);
+    c.synopsis = syn;
+    args_t a;
+    int rc = parse_args(&c, st, argc, argv, &a);
+    if (rc >= 0) {
+        args_free(&a);
+        return rc;
+    }
+    gpm_model_t *m = NULL;
+    double t0 = gpm_wall_seconds();
+    if ((rc = gpm_model_load(a.input, &m)) < 0) goto fail;
+    if (!st->fn) {
+        rc = gpm_error(GPM_EDATA, "stage %s is not in this build", name);
+        goto fail;
+    }
+    if ((rc = st->fn(m, &a.po)) < 0) goto fail;
+    if ((rc = set_provenance(m, &a.co, 0)) < 0) goto fail;
+    if ((rc = gpm_model_save(a.co.out, m)) < 0) goto fail;
+    gpm_log(GPM_LOG_DEBUG, "%s: %.3f s, peak RSS %.1f MB", name, gpm_wall_seconds() - t0, gpm_peak_rss() / 1048576.0);
+    gpm_model_destroy(&m);
+    args_free(&a);
+    return GPM_EXIT_OK;
+fail:
+    gpm_model_destroy(&m);
+    args_free(&a);
+    return gpm_cli_fail(name, rc);
+}
+
+int gpm_cmd_endpoints(int argc, char **argv) { return stage_command("endpoints", argc, argv); }
+int gpm_cmd_constrain(int argc, char **argv) { return stage_command("constrain", argc, argv); }
+int gpm_cmd_interpolate(int argc, char **argv) { return stage_command("interpolate", argc, argv); }
+int gpm_cmd_project(int argc, char **argv) { return stage_command("project", argc, argv); }
+int gpm_cmd_graph(int argc, char **argv) { return stage_command("graph", argc, argv); }
+int gpm_cmd_prune(int argc, char **argv) { return stage_command("prune", argc, argv); }
+int gpm_cmd_refit(int argc, char **argv) { return stage_command("refit", argc, argv); }
+
+int gpm_cmd_export(int argc, char **argv)
+{
+    args_t a;
+    const stage_t *st = stage_named("export");
+    int rc = parse_args(&cmd_export, st, argc, argv, &a);
+    if (rc >= 0) {
+        args_free(&a);
+        return rc;
+    }
+    gpm_model_t *m = NULL;
+    if ((rc = gpm_model_load(a.input, &m)) < 0 || (rc = run_export(m, &a.po, a.dir, a.co.out)) < 0) {
+        gpm_model_destroy(&m);
+        args_free(&a);
+        return gpm_cli_fail("export", rc);
+    }
+    gpm_model_destroy(&m);
+    args_free(&a);
+    return GPM_EXIT_OK;
+}
+
+int gpm_cmd_fit_clips(int argc, char **argv)
+{
+    args_t a;
+    gpm_model_t *m = NULL;
+    int rc = parse_args(&cmd_fit, &stages[0], argc, argv, &a);
+    if (rc >= 0) {
+        args_free(&a);
+        return rc;
+    }
+    if ((rc = run_fit(&a, &m)) < 0 || (rc = gpm_model_save(a.co.out, m)) < 0) {
+        gpm_model_destroy(&m);
+        args_free(&a);
+        return gpm_cli_fail("fit", rc);
+    }
+    gpm_model_destroy(&m);
+    args_free(&a);
+    return GPM_EXIT_OK;
+}
+
+int gpm_cmd_build(int argc, char **argv)
+{
+    args_t a;
+    gpm_model_t *m = NULL;
+    int rc = parse_args(&cmd_build, NULL, argc, argv, &a);
+    if (rc >= 0) {
+        args_free(&a);
+        return rc;
+    }
+    int last = a.po.method == GPM_METHOD_GPDM ? 0 : a.dir ? NSTAGES - 1 : NSTAGES - 2;
+    for (int i = 0; i <= last; i++) {
+        if (!stages[i].available) {
+            rc = gpm_error(GPM_EDATA, "stage %s is not in this build", stages[i].name);
+            goto fail;
+        }
+    }
+    double w0 = gpm_wall_seconds(), c0 = gpm_cpu_seconds();
+    for (int i = 0; i <= last; i++) {
+        const stage_t *st = &stages[i];
+        double t = gpm_wall_seconds();
+        if (i == 0) rc = run_fit(&a, &m);
+        else if (st->fn) rc = st->fn(m, &a.po);
+        else {
+            /* export: the model is saved first so the index (the make target) is written last */
+            if ((rc = gpm_model_save(a.co.out, m)) < 0) goto fail;
+            rc = run_export(m, &a.po, a.dir, a.index);
+        }
+        if (rc < 0) {
+            gpm_error_wrap(rc, "%s", st->name);
+            goto fail;
+        }
+        gpm_log(GPM_LOG_INFO, "build: %-11s done in %.3f s (%.3f s elapsed)", st->name, gpm_wall_seconds() - t,
+                gpm_wall_seconds() - w0);
+    }
+    if (last != NSTAGES - 1 && (rc = gpm_model_save(a.co.out, m)) < 0) goto fail;
+    if (a.co.verbosity >= 2)
+        gpm_log(GPM_LOG_INFO, "build: %s, %d clips, stage %s: real %.3f s, CPU %.3f s, peak RSS %.1f MB",
+                method_name(a.po.method), a.nclips, gpm_model_stage_name((int)m->stage), gpm_wall_seconds() - w0,
+                gpm_cpu_seconds() - c0, gpm_peak_rss() / 1048576.0);
+    gpm_model_destroy(&m);
+    args_free(&a);
+    return GPM_EXIT_OK;
+fail:
+    gpm_model_destroy(&m);
+    args_free(&a);
+    return gpm_cli_fail("build", rc);
+}

@@ -1,0 +1,188 @@
+/* gp.c: GP regression: one jittered Cholesky at conditioning, then O(n (q + d)) per mean. */
+#include "gp.h"
+
+#include <cblas.h>
+#include <lapacke.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+struct gpm_gp {
+    gpm_kernel_t k;
+    int n, q, d;
+    gpm_mat_t X;     /* n x q training inputs */
+    gpm_mat_t L;     /* n x n Cholesky factor of K (lower) */
+    gpm_mat_t alpha; /* n x d, K^-1 T */
+};
+
+void gpm_gp_destroy(gpm_gp_t *gp)
+{
+    if (!gp) return;
+    gpm_mat_destroy(&gp->X);
+    gpm_mat_destroy(&gp->L);
+    gpm_mat_destroy(&gp->alpha);
+    free(gp);
+}
+
+int gpm_gp_init(gpm_gp_t **out, const gpm_kernel_t *k, const gpm_mat_t *X, const gpm_mat_t *T)
+{
+    *out = NULL;
+    int rc = gpm_kernel_check(k);
+    if (rc < 0) return rc;
+    if (X->rows < 1 || X->cols < 1 || T->rows != X->rows || T->cols < 1)
+        return gpm_error(GPM_EUSAGE, "GP: need n >= 1 inputs and n targets, found %d x %d inputs and %d x %d targets",
+                         X->rows, X->cols, T->rows, T->cols);
+    if (!gpm_mat_all_finite(X) || !gpm_mat_all_finite(T))
+        return gpm_error(GPM_EUSAGE, "GP: training data is not finite");
+    gpm_gp_t *gp = gpm_calloc(1, sizeof *gp);
+    if (!gp) return GPM_ENOMEM;
+    gp->k = *k;
+    gp->n = X->rows;
+    gp->q = X->cols;
+    gp->d = T->cols;
+    double logdet;
+    if ((rc = gpm_mat_dup(&gp->X, X)) < 0 || (rc = gpm_mat_dup(&gp->alpha, T)) < 0 ||
+        (rc = gpm_mat_init(&gp->L, gp->n, gp->n)) < 0)
+        goto fail;
+    rc = gpm_kernel_chol(k, gp->X.data, gp->X.ld, gp->n, gp->q, gp->L.data, gp->L.ld, 0, &logdet, NULL);
+    if (rc < 0) goto fail;
+    lapack_int info = LAPACKE_dpotrs_work(LAPACK_COL_MAJOR, 'L', gp->n, gp->d, gp->L.data, gp->L.ld,
+                                          gp->alpha.data, gp->alpha.ld);
+    if (info != 0) {
+        rc = gpm_error(GPM_ENUM, "GP: dpotrs failed (info=%d)", (int)info);
+        goto fail;
+    }
+    *out = gp;
+    return 0;
+fail:
+    gpm_gp_destroy(gp);
+    return rc;
+}
+
+void gpm_gp_dims(const gpm_gp_t *gp, int *n, int *q, int *d)
+{
+    if (n) *n = gp->n;
+    if (q) *q = gp->q;
+    if (d) *d = gp->d;
+}
+
+int gpm_gp_predict1(const gpm_gp_t *gp, const double *x, int incx, double *mean, double *var,
+                    double *work)
+{
+    /* x is a one-row matrix whose column stride is incx */
+    gpm_kernel_cross(&gp->k, gp->X.data, gp->X.ld, gp->n, x, incx, 1, gp->q, work, gp->n);
+    cblas_dgemv(CblasColMajor, CblasTrans, gp->n, gp->d, 1.0, gp->alpha.data, gp->alpha.ld, work, 1,
+                0.0, mean, 1);
+    if (var) {
+        double kxx = gpm_kernel_diag(&gp->k, x, incx, gp->q);
+        cblas_dtrsv(CblasColMajor, CblasLower, CblasNoTrans, CblasNonUnit, gp->n, gp->L.data, gp->L.ld,
+                    work, 1);
+        double v = kxx - cblas_ddot(gp->n, work, 1, work, 1);
+        *var = v > 0.0 ? v : 0.0;
+    }
+    return 0;
+}
+
+int gpm_gp_predict(const gpm_gp_t *gp, const gpm_mat_t *Xs, gpm_mat_t *mean, double *var)
+{
+    mean->data = NULL;
+    mean->rows = mean->cols = mean->ld = 0;
+    if (Xs->cols != gp->q)
+        return gpm_error(GPM_EUSAGE, "GP: inputs have %d columns, the GP was conditioned on %d", Xs->cols, gp->q);
+    int rc = gpm_mat_init(mean, Xs->rows, gp->d);
+    if (rc < 0) return rc;
+    const int chunk = 256;
+    int m = Xs->rows;
+    int cm = m < chunk ? m : chunk;
+    double *Ks = cm > 0 ? gpm_malloc((size_t)gp->n * (size_t)cm, sizeof *Ks) : NULL;
+    if (cm > 0 && !Ks) {
+        gpm_mat_destroy(mean);
+        return GPM_ENOMEM;
+    }
+    for (int r0 = 0; r0 < m; r0 += chunk) {
+        int nr = m - r0 < chunk ? m - r0 : chunk;
+        gpm_kernel_cross(&gp->k, gp->X.data, gp->X.ld, gp->n, Xs->data + r0, Xs->ld, nr, gp->q, Ks, gp->n);
+        cblas_dgemm(CblasColMajor, CblasTrans, CblasNoTrans, nr, gp->d, gp->n, 1.0, Ks, gp->n,
+                    gp->alpha.data, gp->alpha.ld, 0.0, mean->data + r0, mean->ld);
+        if (var) {
+            cblas_dtrsm(CblasColMajor, CblasLeft, CblasLower, CblasNoTrans, CblasNonUnit, gp->n, nr, 1.0,
+                        gp->L.data, gp->L.ld, Ks, gp->n);
+            for (int j = 0; j < nr; j++) {
+                const double *v = Ks + (size_t)j * (size_t)gp->n;
+                double kxx = gpm_kernel_diag(&gp->k, Xs->data + r0 + j, Xs->ld, gp->q);
+                double s = kxx - cblas_ddot(gp->n, v, 1, v, 1);
+                var[r0 + j] = s > 0.0 ? s : 0.0;
+            }
+        }
+    }
+    free(Ks);
+    return 0;
+}
+
+static void nth_element(double *a, size_t n, size_t k)
+{
+    size_t lo = 0, hi = n - 1;
+    while (lo < hi) {
+        /* median of three as pivot keeps sorted input linear */
+        size_t mid = lo + (hi - lo) / 2;
+        double x = a[lo], y = a[mid], z = a[hi];
+        double piv = x < y ? (y < z ? y : (x < z ? z : x)) : (x < z ? x : (y < z ? z : y));
+        size_t i = lo, j = hi;
+        while (i <= j) {
+            while (a[i] < piv) i++;
+            while (a[j] > piv) j--;
+            if (i <= j) {
+                double t = a[i];
+                a[i] = a[j];
+                a[j] = t;
+                i++;
+                if (j == 0) break;
+                j--;
+            }
+        }
+        if (k <= j) hi = j;
+        else if (k >= i) lo = i;
+        else return;
+    }
+}
+
+int gpm_gp_median_sqdist(const gpm_mat_t *Y, double *med)
+{
+    *med = 0.0;
+    size_t n = (size_t)(Y->rows > 0 ? Y->rows : 0);
+    if (n < 2) return 0;
+    size_t npairs = n * (n - 1) / 2;
+    /* Beyond 4M pairs a fixed stride over the pairs estimates the median well enough. */
+    const size_t cap = (size_t)1 << 22;
+    size_t stride = npairs > cap ? (npairs + cap - 1) / cap : 1;
+    size_t m = (npairs + stride - 1) / stride;
+    double *d2 = gpm_malloc(m, sizeof *d2);
+    if (!d2) return GPM_ENOMEM;
+    size_t idx = 0, cnt = 0;
+    for (size_t j = 0; j < n; j++)
+        for (size_t i = j + 1; i < n; i++, idx++) {
+            if (idx % stride) continue;
+            double s = 0.0;
+            for (int c = 0; c < Y->cols; c++) {
+                double t = GPM_AT(Y, i, c) - GPM_AT(Y, j, c);
+                s += t * t;
+            }
+            if (cnt < m) d2[cnt++] = s;
+        }
+    nth_element(d2, cnt, cnt / 2);
+    *med = d2[cnt / 2];
+    free(d2);
+    return 0;
+}
+
+int gpm_gp_init_inverse(gpm_gp_t **gp, const gpm_mat_t *Y, const gpm_mat_t *X, double precision)
+{
+    *gp = NULL;
+    double med;
+    int rc = gpm_gp_median_sqdist(Y, &med);
+    if (rc < 0) return rc;
+    if (!(med > 0.0) || !isfinite(med))
+        return gpm_error(GPM_EDATA, "inverse map: the median squared distance between poses is %g", med);
+    gpm_kernel_t k = {GPM_KERNEL_RBF, {1.0 / med, 1.0, precision > 0.0 ? precision : GPM_GP_INVERSE_PRECISION, 0.0}};
+    return gpm_gp_init(gp, &k, Y, X);
+}

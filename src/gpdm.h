@@ -1,0 +1,160 @@
+/* gpdm.h: the Gaussian Process Dynamical Model (Wang, Fleet, Hertzmann): MAP objective with its
+ * analytic gradient, whitened-PCA initialisation, the L-BFGS fit and the mean rollout of f_D.
+ *
+ * The objective (minimised; q latent dimensions, N rows, D observed dimensions, S sequences):
+ *   L = (D/2) ln|K_Y| + 1/2 sum_d w_d^2 y_d' K_Y^-1 y_d - N sum_d ln w_d + sum_d w_d^2/(2 kappa^2)
+ *     + sum_i ln theta_i
+ *     + lambda [ (q/2) ln|K_X| + 1/2 tr(K_X^-1 Xout Xout') + 1/2 sum_s |x_{s,1}|^2 ]
+ *     + sum_j ln thetad_j + const  [+ (gamma/2) |(I - W_llr) X|^2 with a topological prior, below]
+ *   const = (D N/2) ln 2pi - D ln 2 + (D/2) ln(2 pi kappa^2) + lambda (q (N-S)/2 + S q/2) ln 2pi
+ * with K_Y the observation kernel (theta) and K_X the dynamics kernel (thetad) of kernel.h, over
+ * Xin = every row but each sequence's last and Xout = every row but each sequence's first (no pair
+ * crosses a sequence boundary). W is profiled out: every evaluation sets it to its exact
+ * minimiser w_d^2 = N / (y_d' K_Y^-1 y_d + 1/kappa^2), so the gradient of the profiled objective is
+ * the partial gradient at that W. lambda = 1 is the plain GPDM, lambda = D/q the balanced GPDM
+ * (it weights the dynamics bracket and its share of const, not sum ln thetad).
+ *
+ * Parameter vector (gpm_gpdm_get_params): p = [vec(X) column-major (N q), ln theta (3),
+ * ln thetad (4)]. theta[1] (the observation RBF variance) is held fixed: its gradient entry is 0.
+ * This is the reference code's layout, so gradients compare entry by entry. */
+#ifndef GPM_GPDM_H
+#define GPM_GPDM_H
+
+#include "matrix.h"
+#include "kernel.h"
+
+#define GPM_GPDM_KAPPA2 1e6
+
+/* Fit settings (minimap2 style: defaults, then explicit overrides, then the validator). */
+typedef struct {
+    int q;              /* latent dimensions [3] */
+    double lambda;      /* dynamics weight [1]; ignored when balanced */
+    int balanced;       /* 1: lambda = D/q [0] */
+    int iters;          /* maximum L-BFGS iterations; 0 evaluates the start only [1000] */
+    double tol;         /* stop when the objective decreased by less than tol * max(1,|f|) over the
+                           last 10 iterations; 0 disables the test [1e-10] */
+    double gtol;        /* stop when |grad| < gtol * max(1, |p|) [1e-8] */
+    int memory;         /* L-BFGS corrections kept [20] */
+    double f_stop;      /* stop once the objective is <= f_stop (e.g. a reference value to time
+                           against); -HUGE_VAL disables [-HUGE_VAL] */
+    unsigned long seed; /* seeds init_noise [1] */
+    double init_noise;  /* std. dev. of Gaussian noise added to a PCA start [0] */
+    int verbosity;      /* 0 quiet, 1 progress lines at GPM_LOG_INFO, 2 every iteration [1] */
+} gpm_gpdm_opts_t;
+
+void gpm_gpdm_opts_init(gpm_gpdm_opts_t *o);
+/* 0 when the settings are usable, else GPM_EUSAGE with a readable message. */
+int gpm_gpdm_opts_check(const gpm_gpdm_opts_t *o) GPM_RESULT_USED;
+/* The dynamics weight these settings imply for D observed and q latent dimensions. */
+double gpm_gpdm_opts_lambda(const gpm_gpdm_opts_t *o, int D);
+
+struct gpm_gpdm_ws;
+
+/* Topologically-constrained GPDM (after Urtasun et al., "Topologically-constrained latent
+ * variable models", ICML 2008): a locally-linear-reconstruction (LLR) prior on X
+ *     L_topo = (gamma/2) sum_i | x_i - sum_{j in N(i)} w_ij x_j |^2 = (gamma/2) |(I - W) X|_F^2
+ * where N(i) is row i's neighbour set and w_ij its LLE reconstruction weights computed once in
+ * observation space: N(i) = the k nearest rows of Y (Euclidean; ties by lower index) plus every row
+ * paired with i by a constraint pair (pairs are symmetric: (a, b) adds b to N(a) and a to N(b)),
+ * and w_i = argmin |y_i - sum_j w_ij y_j|^2 subject to sum_j w_ij = 1, with the local Gram matrix
+ * regularised by reg * trace / |N(i)| (reg * 1 for a zero trace) as in LLE. The prior keeps the
+ * latent space's neighbourhoods as in pose space and pulls constraint pairs (e.g. the frames a
+ * motion-graph transition should join) onto each other's reconstruction. Gradient:
+ *     dL_topo/dX = gamma (I - W)' (I - W) X.
+ * Sparse rows: row i's neighbours are idx[off[i] .. off[i+1]-1] with weights w[...]. */
+typedef struct {
+    int N;
+    int *off;     /* N + 1 row offsets (owned) */
+    int *idx;     /* neighbour rows (owned) */
+    double *w;    /* reconstruction weights, each row sums to 1 (owned) */
+} gpm_gpdm_llr_t;
+
+/* Build the LLR weights for the rows of Y (N x D; centred or not, the weights are translation
+ * invariant) with k nearest neighbours (1 <= k < N), LLE regulariser reg > 0 (1e-3 is usual) and
+ * npairs constraint pairs of distinct rows in [0, N). *out is filled here (free with
+ * gpm_gpdm_llr_destroy). Returns 0, GPM_EUSAGE (bad k, reg or pair), GPM_ENUM (a local solve
+ * failed) or GPM_ENOMEM. */
+int gpm_gpdm_llr_build(const gpm_mat_t *Y, int k, double reg, int npairs, const int (*pairs)[2],
+                       gpm_gpdm_llr_t *out) GPM_RESULT_USED;
+void gpm_gpdm_llr_destroy(gpm_gpdm_llr_t *l);
+/* Add (gamma/2) |(I - W) X|_F^2 to *f and, when gradX (N x q, leading dimension N) is not NULL,
+ * its gradient to gradX. X is N x q. Returns 0 or GPM_EUSAGE for mismatched sizes. */
+int gpm_gpdm_llr_prior(const gpm_gpdm_llr_t *l, double gamma, const gpm_mat_t *X, double *f, double *gradX) GPM_RESULT_USED;
+
+/* A GPDM problem and its current state. Fields are plain data the caller may read; change X,
+ * theta, thetad, lambda freely between calls (the workspace is sized by N, D, q, sequences). */
+typedef struct {
+    int N, D, q;
+    gpm_mat_t Y;        /* N x D centred observations (owned) */
+    double *mean;       /* D column means removed from the input (owned) */
+    int nseq;
+    int *seq_start;     /* nseq first rows, seq_start[0] = 0, ascending, each sequence >= 2 rows */
+    gpm_mat_t X;        /* N x q latent points (owned) */
+    double theta[3];    /* observation kernel [inverse width, variance (fixed), precision] */
+    double thetad[4];   /* dynamics kernel [linear, inverse width, RBF variance, precision] */
+    double lambda;      /* dynamics weight */
+    double kappa2;      /* W prior variance, GPM_GPDM_KAPPA2 */
+    double *W;          /* D scales set by the last objective evaluation (owned) */
+    const gpm_gpdm_llr_t *topo; /* optional topological prior (borrowed; NULL = plain GPDM) */
+    double topo_gamma;  /* its weight gamma (used when topo is set) */
+    int npairs;         /* optional pair prior (pair_gamma/2) sum |x_a - x_b|^2 over these row */
+    const int (*pairs)[2]; /* pairs (borrowed; npairs 0 = none): the constrained fit's pull */
+    double pair_gamma;
+    struct gpm_gpdm_ws *ws; /* evaluation workspace (private) */
+} gpm_gpdm_t;
+
+/* Set up a problem from raw observations Y (N x D; copied and centred, the mean kept) split into
+ * nseq sequences starting at seq_start (copied; NULL with nseq 1 means one sequence). X is
+ * zeroed (set it, or call gpm_gpdm_init_pca), theta = [1 1 e], thetad = [0.9 1 0.1 e],
+ * lambda = 1. Returns 0, GPM_EUSAGE for bad sizes/sequences or GPM_ENOMEM; free with
+ * gpm_gpdm_destroy (also after a failure). */
+int gpm_gpdm_init(gpm_gpdm_t *m, const gpm_mat_t *Y, int nseq, const int *seq_start, int q) GPM_RESULT_USED;
+void gpm_gpdm_destroy(gpm_gpdm_t *m);
+
+/* X = Yc U_q diag(1/sqrt(lambda_q)) with the top q eigenpairs of Yc'Yc/(N-1) (LAPACKE dsyevd).
+ * Each eigenvector's sign is fixed so that its largest-magnitude entry is positive. Returns 0,
+ * GPM_ENUM (eigen solver failure or fewer than q positive eigenvalues) or GPM_ENOMEM. */
+int gpm_gpdm_init_pca(gpm_gpdm_t *m) GPM_RESULT_USED;
+
+/* The default start: gpm_gpdm_init_pca, then (when o->init_noise > 0) independent Gaussian noise
+ * of that standard deviation on every latent coordinate, from a generator seeded by o->seed alone
+ * (same seed, same start, on every platform). Returns as gpm_gpdm_init_pca, or GPM_EUSAGE for bad
+ * settings. */
+int gpm_gpdm_init_start(gpm_gpdm_t *m, const gpm_gpdm_opts_t *o) GPM_RESULT_USED;
+
+/* Length of the parameter vector, N q + 7. */
+int gpm_gpdm_nparams(const gpm_gpdm_t *m);
+void gpm_gpdm_get_params(const gpm_gpdm_t *m, double *p);
+/* Copy p into X, theta, thetad (exp of the log entries). GPM_ENUM when a value is not finite. */
+int gpm_gpdm_set_params(gpm_gpdm_t *m, const double *p) GPM_RESULT_USED;
+
+/* Evaluate the objective at the current state into *f and, when grad is not NULL, its gradient
+ * wrt p (gpm_gpdm_nparams entries). Updates m->W. Returns 0, GPM_EUSAGE (bad hyperparameters),
+ * GPM_ENUM (kernel not positive definite after jitter, non-finite result) or GPM_ENOMEM. On
+ * failure *f and grad are left unspecified; they never receive a NaN on success. */
+int gpm_gpdm_objective(gpm_gpdm_t *m, double *f, double *grad) GPM_RESULT_USED;
+
+typedef struct {
+    double f_start, f_end;  /* objective before and after */
+    double gnorm_end;       /* |grad| at the end */
+    int iterations;         /* L-BFGS iterations completed */
+    int evaluations;        /* objective+gradient evaluations */
+    int lbfgs_status;       /* liblbfgs return code (0 when iters = 0) */
+    const char *stop;       /* why it stopped (static string) */
+    double wall_s;          /* wall-clock seconds of the fit */
+    double cpu_s;           /* process CPU seconds of the fit (all threads) */
+} gpm_gpdm_fit_t;
+
+/* Minimise the objective over p with liblbfgs from the current state; sets m->lambda from the
+ * options, leaves m at the best point found and fills *res (may be NULL). Progress goes to
+ * gpm_log at GPM_LOG_INFO when o->verbosity >= 1. With o->iters = 0 it only evaluates.
+ * Returns 0 (also when stopped by the iteration cap or a line-search failure: see res->stop),
+ * or the error of the start evaluation. */
+int gpm_gpdm_fit(gpm_gpdm_t *m, const gpm_gpdm_opts_t *o, gpm_gpdm_fit_t *res) GPM_RESULT_USED;
+
+/* Mean rollout of the dynamics: out (initialised here, steps x q; free with gpm_mat_destroy)
+ * gets x0 (q values) as row 0 and x_{t+1} = E[f_D(x_t)] after it, with f_D the GP conditioned on
+ * Xin -> Xout of the current X and thetad. Returns 0, GPM_EUSAGE, GPM_ENUM or GPM_ENOMEM. */
+int gpm_gpdm_rollout(const gpm_gpdm_t *m, const double *x0, int steps, gpm_mat_t *out) GPM_RESULT_USED;
+
+#endif

@@ -1,0 +1,24 @@
+# gpmgm fit (matrix path): exit codes, the objective line, no partial output on failure.
+PEERS_GPDM=${PEERS_DIR:-../shared/peers}/gpdm
+expect 0 "Usage: gpmgm fit" "$G" fit --help
+expect 0 "--iters N .*\[1000\]" "$G" fit --help
+expect 2 "--matrix is required" "$G" fit -o "$T/fit.xml"
+expect 2 "--theta expects 3 positive numbers" "$G" fit --matrix x.txt --theta 1,2 -o "$T/fit.xml"
+expect 2 "exclude each other" "$G" fit --matrix x.txt --lambda 2 --balanced -o "$T/fit.xml"
+expect 1 "cannot open" "$G" fit --matrix "$T/missing.txt" -o "$T/fit.xml"
+absent "$T/fit.xml" "fit of a missing matrix"
+printf '1 2\n3\n' > "$T/ragged.txt"
+expect 1 "ragged.txt:2: expected 2 values as on line 1, found 1" "$G" fit --matrix "$T/ragged.txt" -o "$T/fit.xml"
+absent "$T/fit.xml" "fit of a ragged matrix"
+if [ -f "$PEERS_GPDM/Y_train_centered.txt" ]; then
+    expect 0 "objective start=4839.2033779307[0-9]* end=4839.2033779307" "$G" fit \
+        --matrix "$PEERS_GPDM/Y_train_centered.txt" --init-x "$PEERS_GPDM/X_init_pca.txt" \
+        --theta 1,1,2.718281828459045 --thetad 0.9,1,0.1,2.718281828459045 --lambda 1 --iters 0 -o "$T/fit.xml"
+    expect 0 "<gpmgm-model" cat "$T/fit.xml"
+    expect 0 "objective start=" "$G" fit --matrix "$PEERS_GPDM/Y_train_centered.txt" --segments 0,65 \
+        --iters 5 --balanced -o "$T/fit2.xml"
+    expect 2 "sequence 2 \(rows 129..129\)" "$G" fit --matrix "$PEERS_GPDM/Y_train_centered.txt" --segments 0,129 -o "$T/fit3.xml"
+    absent "$T/fit3.xml" "fit with a one-row sequence"
+else
+    echo "SKIP fit: PEERS_DIR not found ($PEERS_GPDM)"
+fi

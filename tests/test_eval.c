@@ -1,0 +1,512 @@
+/* test_eval.c: quality figures of kept transitions on constructed models whose answers we know. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "commands.h"
+#include "eval.h"
+#include "feature.h"
+#include "fileio.h"
+#include "model.h"
+#include "synth.h"
+
+/* ---- fixture: two sequences cut from one synth walk, plus one hand-made transition ------------ */
+
+/* Frames first..first+n-1 of c as a clip of their own. */
+static gpm_clip_t *cut(const gpm_clip_t *c, int first, int n)
+{
+    gpm_clip_t *o = gpm_clip_init(gpm_skeleton_dup(c->skel), n, c->frame_time);
+    assert_non_null(o);
+    memcpy(o->data, c->data + (size_t)first * c->skel->nchan, (size_t)n * c->skel->nchan * sizeof(double));
+    return o;
+}
+
+static gpm_clip_t *synth(gpm_synth_action_t a, unsigned long seed)
+{
+    gpm_synth_opts_t so;
+    gpm_clip_t *c = NULL;
+    gpm_synth_opts_init(&so);
+    so.action = a;
+    so.seed = seed;
+    assert_int_equal(gpm_synth_clip(&so, &c), 0);
+    return c;
+}
+
+/* A stage-FIT model on clips a and b (labels la, lb): layout, Y, a simple periodic latent X. */
+static gpm_model_t *base_model(const gpm_clip_t *a, const gpm_clip_t *b, const char *la, const char *lb)
+{
+    const gpm_clip_t *clips[2] = {a, b};
+    gpm_model_t *m = gpm_model_init();
+    gpm_mat_t R[2] = {GPM_MAT_INIT, GPM_MAT_INIT};
+    assert_non_null(m);
+    assert_int_equal(gpm_layout_build(clips, 2, 1e-6, &m->layout), 0);
+    m->skel = gpm_skeleton_dup(a->skel);
+    m->nseq = 2;
+    m->seq = calloc(2, sizeof *m->seq);
+    int N = 0;
+    for (int s = 0; s < 2; s++) {
+        assert_int_equal(gpm_feature_encode(&m->layout, clips[s], &R[s], &m->seq[s].origin), 0);
+        m->seq[s].action = strdup(s ? lb : la);
+        m->seq[s].start = N;
+        m->seq[s].nframes = R[s].rows;
+        N += R[s].rows;
+    }
+    int D = m->layout.ndims;
+    assert_int_equal(gpm_mat_init(&m->Y, N, D), 0);
+    assert_int_equal(gpm_mat_init(&m->X, N, 3), 0);
+    for (int s = 0; s < 2; s++)
+        for (int r = 0; r < R[s].rows; r++) {
+            int g = m->seq[s].start + r;
+            for (int d = 0; d < D; d++) GPM_AT(&m->Y, g, d) = GPM_AT(&R[s], r, d);
+            double ph = 2 * M_PI * r / 30.0;
+            GPM_AT(&m->X, g, 0) = cos(ph) * (1 + s);
+            GPM_AT(&m->X, g, 1) = sin(ph) * (1 + s);
+            GPM_AT(&m->X, g, 2) = s ? 1.0 : -1.0;
+        }
+    gpm_mat_destroy(&R[0]);
+    gpm_mat_destroy(&R[1]);
+    m->D = D;
+    m->W = calloc((size_t)D, sizeof(double));
+    for (int d = 0; d < D; d++) m->W[d] = 1;
+    m->theta[0] = 1, m->theta[1] = 1, m->theta[2] = 100;
+    m->thetad[0] = 0.1, m->thetad[1] = 1, m->thetad[2] = 1, m->thetad[3] = 100;
+    m->lambda = 1;
+    return m;
+}
+
+/* Add one candidate (poses: L x D, latent interpolated between the rows the path joins) and one
+ * kept path: sample rows pre[0..npre), the candidate, sample rows post[0..npost). Stage PRUNED. */
+static void add_transition(gpm_model_t *m, const gpm_mat_t *poses, const int *pre, int npre, const int *post, int npost)
+{
+    int L = poses->rows, N = m->X.rows;
+    m->nendpoints = 1;
+    m->endpoints = calloc(1, sizeof *m->endpoints);
+    m->endpoints[0] = (gpm_model_endpoint_t){0, pre[npre - 1] - m->seq[0].start, 1, post[0] - m->seq[1].start, 1.0};
+    m->ncandidates = 1;
+    m->candidates = calloc(1, sizeof *m->candidates);
+    gpm_model_candidate_t *C = &m->candidates[0];
+    C->endpoint = 0;
+    C->length = L;
+    C->method = strdup("test");
+    assert_int_equal(gpm_mat_dup(&C->poses, poses), 0);
+    assert_int_equal(gpm_mat_init(&C->latent, L, 3), 0);
+    for (int k = 0; k < L; k++)
+        for (int d = 0; d < 3; d++) {
+            double t = (k + 1.0) / (L + 1.0);
+            GPM_AT(&C->latent, k, d) = (1 - t) * GPM_AT(&m->X, pre[npre - 1], d) + t * GPM_AT(&m->X, post[0], d);
+        }
+    m->npaths = 1;
+    m->paths = calloc(1, sizeof *m->paths);
+    gpm_model_path_t *P = &m->paths[0];
+    P->from = 0;
+    P->to = 1;
+    P->nnodes = npre + L + npost;
+    P->nodes = calloc((size_t)P->nnodes, sizeof(int));
+    int k = 0;
+    for (int i = 0; i < npre; i++) P->nodes[k++] = pre[i];
+    for (int i = 0; i < L; i++) P->nodes[k++] = N + i;
+    for (int i = 0; i < npost; i++) P->nodes[k++] = post[i];
+    m->stage = GPM_STAGE_PRUNED;
+    assert_int_equal(gpm_model_check(m), 0);
+}
+
+/* Candidate poses = rows of Y. */
+static void rows_of(const gpm_model_t *m, const int *rows, int n, gpm_mat_t *out)
+{
+    assert_int_equal(gpm_mat_init(out, n, m->Y.cols), 0);
+    for (int k = 0; k < n; k++)
+        for (int d = 0; d < m->Y.cols; d++) GPM_AT(out, k, d) = GPM_AT(&m->Y, rows[k], d);
+}
+
+static void range(int *v, int first, int n)
+{
+    for (int k = 0; k < n; k++) v[k] = first + k;
+}
+
+/* The walk split in two sequences "walk" (frames 0..59) and "walk2" (60..119): a transition made
+ * of walk2's own first frames continues the motion exactly. */
+static gpm_model_t *split_walk(void)
+{
+    gpm_clip_t *w = synth(GPM_SYNTH_WALK, 1);
+    assert_true(w->nframes >= 120);
+    gpm_clip_t *a = cut(w, 0, 60), *b = cut(w, 60, 60);
+    gpm_model_t *m = base_model(a, b, "walk", "walk2");
+    gpm_clip_destroy(w);
+    gpm_clip_destroy(a);
+    gpm_clip_destroy(b);
+    return m;
+}
+
+/* The smooth transition: walk rows 50..59, copies of walk2 rows 0..9, walk2 rows 10..15. */
+static gpm_model_t *smooth_model(void (*edit)(gpm_model_t *, gpm_mat_t *))
+{
+    gpm_model_t *m = split_walk();
+    int pre[10], mid[10], post[6];
+    range(pre, 50, 10);
+    range(mid, 60, 10);
+    range(post, 70, 6);
+    gpm_mat_t P;
+    rows_of(m, mid, 10, &P);
+    if (edit) edit(m, &P);
+    add_transition(m, &P, pre, 10, post, 6);
+    gpm_mat_destroy(&P);
+    return m;
+}
+
+static gpm_eval_t *run(const gpm_model_t *m)
+{
+    gpm_eval_t *e = NULL;
+    int rc = gpm_eval_run(m, NULL, &e);
+    if (rc < 0) fprintf(stderr, "eval: %s\n", gpm_last_error());
+    assert_int_equal(rc, 0);
+    assert_non_null(e);
+    return e;
+}
+
+/* Kept column of a full-layout dim named name, or -1. */
+static int column(const gpm_model_t *m, const char *name)
+{
+    for (int k = 0; k < m->layout.ndims; k++) {
+        char buf[256];
+        assert_int_equal(gpm_layout_dim_name(&m->layout, m->skel, m->layout.keep[k], buf, sizeof buf), 0);
+        if (strcmp(buf, name) == 0) return k;
+    }
+    return -1;
+}
+
+/* ---- tests -------------------------------------------------------------------------------- */
+
+static void test_plaus_heldout_copies_is_one(void **state)
+{
+    (void)state;
+    /* The transition frames are exactly the held-out frames: the ratio must be 1. */
+    gpm_model_t *m = split_walk();
+    int held[12], nh = 0;
+    for (int s = 0; s < 2; s++)
+        for (int k = 9; k < m->seq[s].nframes; k += 10) held[nh++] = m->seq[s].start + k;
+    assert_int_equal(nh, 12);
+    int pre[2] = {48, 49}, post[2] = {100, 101};
+    gpm_mat_t P;
+    rows_of(m, held, nh, &P);
+    add_transition(m, &P, pre, 2, post, 2);
+    gpm_eval_t *e = run(m);
+    printf("held-out copies: plaus_all %.6f 3dof %.6f 1dof %.6f over %d joints\n", e->plaus_all, e->plaus_3dof,
+           e->plaus_1dof, e->njoints);
+    assert_true(e->njoints >= 10);
+    assert_true(fabs(e->plaus_all - 1) < 1e-9);
+    for (int i = 0; i < e->njoints; i++) {
+        assert_int_equal(e->joints[i].ntrans, 12);
+        assert_int_equal(e->joints[i].nheld, 12);
+        if (!isnan(e->joints[i].ratio)) assert_true(fabs(e->joints[i].ratio - 1) < 1e-9);
+        /* held-out scores lie in (e^-1, 1] */
+        if (!isnan(e->joints[i].held_mean)) assert_true(e->joints[i].held_mean > exp(-1) && e->joints[i].held_mean <= 1);
+    }
+    gpm_eval_destroy(e);
+    gpm_mat_destroy(&P);
+    gpm_model_destroy(&m);
+}
+
+static void test_plaus_training_copies_near_one(void **state)
+{
+    (void)state;
+    gpm_model_t *m = smooth_model(NULL);
+    gpm_eval_t *e = run(m);
+    printf("training copies: plaus_all %.4f 3dof %.4f 1dof %.4f seam_vel %.3f seam_acc %.3f inner_vel %.3f\n",
+           e->plaus_all, e->plaus_3dof, e->plaus_1dof, e->seam_vel_ratio, e->seam_acc_ratio, e->inner_vel_ratio);
+    /* Copies of training frames score at least as well as held-out frames, and not by much more. */
+    assert_true(e->plaus_all >= 0.99 && e->plaus_all < 1.3);
+    assert_int_equal(e->npaths, 1);
+    assert_int_equal(e->paths[0].ntrans, 10);
+    assert_int_equal(e->paths[0].nnodes, 26);
+    assert_int_equal(e->min_len, 26);
+    assert_int_equal(e->max_len, 26);
+    assert_true(fabs(e->mean_len - 26) < 1e-12);
+    /* The synth skeleton has 3-dof hips and shoulders and 1-dof knees. */
+    int n3 = 0, n1 = 0;
+    for (int i = 0; i < e->njoints; i++) {
+        const char *name = m->skel->joints[e->joints[i].joint].name;
+        if (strcmp(name, "LeftUpLeg") == 0 || strcmp(name, "RightUpLeg") == 0) assert_int_equal(e->joints[i].dof, 3);
+        n3 += e->joints[i].dof == 3;
+        n1 += e->joints[i].dof == 1;
+    }
+    printf("dof groups: %d 3-dof, %d 1-dof joints\n", n3, n1);
+    assert_true(n3 > 0);
+    assert_false(isnan(e->plaus_3dof));
+    /* A transition that continues the clip exactly: seams like any source step. */
+    assert_int_equal(e->paths[0].nseams, 2);
+    assert_true(e->seam_vel_ratio <= 1.5);
+    assert_true(e->seam_acc_ratio <= 1.5);
+    assert_int_equal(e->smooth_fail, 0);
+    assert_int_equal(e->paths[0].smooth_ok, 1);
+    gpm_eval_destroy(e);
+    gpm_model_destroy(&m);
+}
+
+/* Rotate every joint's exp map far from anything in the training set. */
+static void push_far(gpm_model_t *m, gpm_mat_t *P)
+{
+    int n = 0;
+    for (int k = 0; k < m->layout.ndims; k++) {
+        char buf[256];
+        assert_int_equal(gpm_layout_dim_name(&m->layout, m->skel, m->layout.keep[k], buf, sizeof buf), 0);
+        size_t l = strlen(buf);
+        if (l > 3 && buf[l - 3] == '.' && buf[l - 2] == 'r') {
+            for (int r = 0; r < P->rows; r++) GPM_AT(P, r, k) += 0.6;
+            n++;
+        }
+    }
+    assert_true(n > 20);
+}
+
+static void test_plaus_far_rotations_low(void **state)
+{
+    (void)state;
+    gpm_model_t *near = smooth_model(NULL), *far = smooth_model(push_far);
+    gpm_eval_t *en = run(near), *ef = run(far);
+    printf("far rotations: plaus_all %.4f (near %.4f), 3dof %.4f, 1dof %.4f\n", ef->plaus_all, en->plaus_all,
+           ef->plaus_3dof, ef->plaus_1dof);
+    assert_true(ef->plaus_all < 0.7);
+    assert_true(ef->plaus_all < en->plaus_all - 0.3);
+    for (int i = 0; i < ef->njoints; i++)
+        if (!isnan(ef->joints[i].ratio)) assert_true(ef->joints[i].ratio < 0.8);
+    /* scores never fall below e^-1 of the held-out mean's scale */
+    assert_true(ef->plaus_all > exp(-1) * 0.99);
+    gpm_eval_destroy(en);
+    gpm_eval_destroy(ef);
+    gpm_model_destroy(&near);
+    gpm_model_destroy(&far);
+}
+
+static void test_seam_jump_fails(void **state)
+{
+    (void)state;
+    gpm_model_t *m = split_walk();
+    /* Continue into walk2 at the row least like walk2 row 9: a jump at the closing seam. */
+    int best = -1;
+    double bestd = -1;
+    for (int r = 25; r < 50; r++) {
+        double d = 0;
+        for (int c = 0; c < m->Y.cols; c++) {
+            double x = GPM_AT(&m->Y, 69, c) - GPM_AT(&m->Y, 60 + r, c);
+            d += x * x;
+        }
+        if (d > bestd) {
+            bestd = d;
+            best = r;
+        }
+    }
+    int pre[10], mid[10], post[6];
+    range(pre, 50, 10);
+    range(mid, 60, 10);
+    range(post, 60 + best, 6);
+    gpm_mat_t P;
+    rows_of(m, mid, 10, &P);
+    add_transition(m, &P, pre, 10, post, 6);
+    gpm_eval_t *e = run(m);
+    printf("seam jump to walk2 row %d: seam_vel %.3f seam_acc %.3f inner_vel %.3f, fails %d\n", best,
+           e->seam_vel_ratio, e->seam_acc_ratio, e->inner_vel_ratio, e->smooth_fail);
+    assert_true(e->seam_vel_ratio > 1.5);
+    assert_int_equal(e->smooth_fail, 1);
+    assert_int_equal(e->paths[0].smooth_ok, 0);
+    /* inside the path the motion is the source's own */
+    assert_true(e->inner_vel_ratio <= 1.5);
+    gpm_eval_destroy(e);
+    gpm_mat_destroy(&P);
+    gpm_model_destroy(&m);
+}
+
+/* Move the body forward faster during the transition while the legs keep their gait: planted
+ * feet slide. */
+static void slide(gpm_model_t *m, gpm_mat_t *P)
+{
+    int c = column(m, "traj.vfwd");
+    assert_true(c >= 0);
+    for (int r = 0; r < P->rows; r++) GPM_AT(P, r, c) += 6.0;
+}
+
+static void test_foot_sliding(void **state)
+{
+    (void)state;
+    gpm_model_t *ok = smooth_model(NULL), *sl = smooth_model(slide);
+    gpm_eval_t *eo = run(ok), *es = run(sl);
+    printf("foot sliding: source contact speed %.4f, clean seams %.4f (ratio %.3f), sliding seams %.4f (ratio %.3f)\n",
+           eo->source_contact_speed, eo->seam_contact_speed, eo->foot_slide_ratio, es->seam_contact_speed,
+           es->foot_slide_ratio);
+    assert_int_equal(eo->nfeet, 2);
+    assert_string_equal(ok->skel->joints[eo->feet[0]].name, "LeftFoot");
+    assert_false(isnan(eo->foot_slide_ratio));
+    assert_false(isnan(es->foot_slide_ratio));
+    assert_true(eo->source_contact_speed > 0);
+    assert_true(es->foot_slide_ratio > 2 * eo->foot_slide_ratio);
+    assert_true(es->foot_slide_ratio > 3);
+    /* sliding does not change joint rotations: plausibility and smoothness are unaffected */
+    assert_true(fabs(es->plaus_all - eo->plaus_all) < 1e-12);
+    gpm_eval_destroy(eo);
+    gpm_eval_destroy(es);
+    gpm_model_destroy(&ok);
+    gpm_model_destroy(&sl);
+}
+
+/* Parse the machine-readable line back. */
+static void test_line_parses(void **state)
+{
+    (void)state;
+    static const char *keys[] = {"plaus_all", "plaus_3dof", "plaus_1dof", "seam_vel_ratio", "seam_acc_ratio",
+                                 "inner_vel_ratio", "inner_acc_ratio", "smooth_fail", "foot_slide_ratio", "paths",
+                                 "mean_len", "min_len", "max_len"};
+    gpm_model_t *m = smooth_model(NULL);
+    gpm_eval_t *e = run(m);
+    gpm_str_t s = GPM_STR_INIT, rep = GPM_STR_INIT;
+    assert_int_equal(gpm_eval_line(e, &s), 0);
+    assert_int_equal(gpm_eval_report(e, m, &rep), 0);
+    /* the report ends with the same line */
+    assert_true(rep.l > s.l);
+    assert_memory_equal(rep.s + rep.l - s.l, s.s, s.l);
+    assert_true(rep.s[rep.l - s.l - 1] == '\n');
+    assert_true(strncmp(s.s, "eval\t", 5) == 0);
+    assert_true(s.s[s.l - 1] == '\n');
+    int nl = 0;
+    for (size_t i = 0; i < s.l; i++) nl += s.s[i] == '\n';
+    assert_int_equal(nl, 1);
+    char *line = strdup(s.s), *save = NULL;
+    line[strlen(line) - 1] = 0;
+    char *tok = strtok_r(line, "\t", &save);
+    assert_string_equal(tok, "eval");
+    double vals[13];
+    for (int k = 0; k < 13; k++) {
+        tok = strtok_r(NULL, "\t", &save);
+        assert_non_null(tok);
+        char *eq = strchr(tok, '=');
+        assert_non_null(eq);
+        *eq = 0;
+        assert_string_equal(tok, keys[k]);
+        char *end;
+        vals[k] = strtod(eq + 1, &end);
+        assert_true(*end == 0 && end > eq + 1);
+    }
+    assert_null(strtok_r(NULL, "\t", &save));
+    assert_true(fabs(vals[0] - e->plaus_all) < 1e-4);
+    assert_true(fabs(vals[3] - e->seam_vel_ratio) < 1e-4);
+    assert_true(fabs(vals[8] - e->foot_slide_ratio) < 1e-4);
+    assert_int_equal((int)vals[9], 1);
+    assert_int_equal((int)vals[11], 26);
+    printf("%s", s.s);
+    free(line);
+    gpm_str_free(&s);
+    gpm_str_free(&rep);
+    gpm_eval_destroy(e);
+    gpm_model_destroy(&m);
+}
+
+/* The same transition after REFIT (nodes renumbered into refit.Y) gives the same figures. */
+static void test_refit_matches(void **state)
+{
+    (void)state;
+    gpm_model_t *m = smooth_model(NULL);
+    gpm_eval_t *e0 = run(m);
+    int N = m->Y.rows, L = m->candidates[0].length, D = m->D;
+    gpm_model_refit_t *R = &m->refit;
+    R->nbase = N;
+    assert_int_equal(gpm_mat_init(&R->Y, N + L, D), 0);
+    assert_int_equal(gpm_mat_init(&R->X, N + L, 3), 0);
+    for (int r = 0; r < N + L; r++) {
+        for (int d = 0; d < D; d++) GPM_AT(&R->Y, r, d) = r < N ? GPM_AT(&m->Y, r, d) : GPM_AT(&m->candidates[0].poses, r - N, d);
+        for (int d = 0; d < 3; d++) GPM_AT(&R->X, r, d) = r < N ? GPM_AT(&m->X, r, d) : GPM_AT(&m->candidates[0].latent, r - N, d);
+    }
+    R->W = calloc((size_t)D, sizeof(double));
+    for (int d = 0; d < D; d++) R->W[d] = 1;
+    memcpy(R->theta, m->theta, sizeof R->theta);
+    memcpy(R->thetad, m->thetad, sizeof R->thetad);
+    R->lambda = 1;
+    m->stage = GPM_STAGE_REFIT;
+    assert_int_equal(gpm_model_check(m), 0);
+    gpm_eval_t *e1 = run(m);
+    assert_true(fabs(e1->plaus_all - e0->plaus_all) < 1e-12);
+    assert_true(fabs(e1->seam_vel_ratio - e0->seam_vel_ratio) < 1e-12);
+    assert_true(fabs(e1->foot_slide_ratio - e0->foot_slide_ratio) < 1e-12);
+    assert_int_equal(e1->paths[0].nseams, e0->paths[0].nseams);
+    assert_int_equal(e1->paths[0].ntrans, 10);
+    int seg, row;
+    assert_int_equal(gpm_eval_node(m, N + 3, NULL, NULL, &seg, &row), 0);
+    assert_int_equal(seg, m->nseq + m->ncandidates);
+    assert_int_equal(row, 3);
+    assert_int_equal(gpm_eval_node(m, N + L, NULL, NULL, &seg, &row), GPM_EDATA);
+    gpm_eval_destroy(e0);
+    gpm_eval_destroy(e1);
+    gpm_model_destroy(&m);
+}
+
+static void test_rejects(void **state)
+{
+    (void)state;
+    gpm_model_t *m = split_walk();
+    gpm_eval_t *e = NULL;
+    assert_int_equal(gpm_eval_run(m, NULL, &e), GPM_EUSAGE); /* stage fit */
+    assert_null(e);
+    gpm_eval_opts_t o;
+    gpm_eval_opts_init(&o);
+    o.heldout_every = 1;
+    assert_int_equal(gpm_eval_opts_check(&o), GPM_EUSAGE);
+    gpm_model_destroy(&m);
+    /* a node id beyond the augmented set */
+    m = smooth_model(NULL);
+    m->paths[0].nodes[12] = m->X.rows + 10;
+    assert_int_equal(gpm_eval_run(m, NULL, &e), GPM_EDATA);
+    assert_null(e);
+    gpm_model_destroy(&m);
+}
+
+/* The command: load, evaluate, write the report atomically with -o. */
+static void test_cli(void **state)
+{
+    (void)state;
+    gpm_model_t *m = smooth_model(NULL);
+    char model[] = "/tmp/test_eval_model.xml.tmp", out[] = "/tmp/test_eval_out.txt.tmp";
+    assert_int_equal(gpm_model_save(model, m), 0);
+    char *argv[] = {"eval", "-q", "-o", out, model, NULL};
+    assert_int_equal(gpm_cmd_eval(5, argv), 0);
+    char *buf = NULL;
+    size_t len = 0;
+    assert_int_equal(gpm_file_slurp(out, &buf, &len), 0);
+    assert_non_null(strstr(buf, "\neval\tplaus_all="));
+    assert_non_null(strstr(buf, "LeftUpLeg\t3\t"));
+    /* the same figures as the library call on the loaded model */
+    gpm_eval_t *e = run(m);
+    gpm_str_t s = GPM_STR_INIT;
+    assert_int_equal(gpm_eval_line(e, &s), 0);
+    assert_non_null(strstr(buf, s.s));
+    char *bad[] = {"eval", "--heldout-every", "1", model, NULL};
+    assert_int_equal(gpm_cmd_eval(4, bad), 2);
+    char *none[] = {"eval", NULL};
+    assert_int_equal(gpm_cmd_eval(1, none), 2);
+    free(buf);
+    gpm_str_free(&s);
+    gpm_eval_destroy(e);
+    unlink(model);
+    unlink(out);
+    gpm_model_destroy(&m);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_plaus_heldout_copies_is_one),
+        cmocka_unit_test(test_plaus_training_copies_near_one),
+        cmocka_unit_test(test_plaus_far_rotations_low),
+        cmocka_unit_test(test_seam_jump_fails),
+        cmocka_unit_test(test_foot_sliding),
+        cmocka_unit_test(test_line_parses),
+        cmocka_unit_test(test_refit_matches),
+        cmocka_unit_test(test_rejects),
+        cmocka_unit_test(test_cli),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -1,0 +1,377 @@
+/* test_export.c: the export stage on a REFIT-stage model built in code (synth walk and jog, two
+ * hand-made paths through interpolated segments): file names, frame counts, root continuity at
+ * the seams, the lead-in placed on the source trajectory, the index, and failure modes. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <dirent.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "bvh.h"
+#include "export.h"
+#include "fileio.h"
+#include "interpolate.h"
+#include "synth.h"
+
+#define PI 3.14159265358979323846
+
+/* A stage-CONSTRAINED model of the clips (one sequence each), X a smooth curve per sequence. */
+static gpm_model_t *make_model(gpm_clip_t **clips, int n, const char *const *actions)
+{
+    gpm_model_t *m = gpm_model_init();
+    assert_non_null(m);
+    assert_int_equal(gpm_layout_build((const gpm_clip_t *const *)clips, n, 1e-6, &m->layout), 0);
+    m->skel = gpm_skeleton_dup(clips[0]->skel);
+    assert_non_null(m->skel);
+    m->seq = calloc((size_t)n, sizeof *m->seq);
+    assert_non_null(m->seq);
+    m->nseq = n;
+    int N = 0;
+    for (int c = 0; c < n; c++) N += clips[c]->nframes;
+    int D = m->layout.ndims;
+    assert_int_equal(gpm_mat_init(&m->Y, N, D), 0);
+    assert_int_equal(gpm_mat_init(&m->X, N, 2), 0);
+    int r = 0;
+    for (int c = 0; c < n; c++) {
+        gpm_mat_t R = GPM_MAT_INIT;
+        gpm_model_seq_t *S = &m->seq[c];
+        assert_int_equal(gpm_feature_encode(&m->layout, clips[c], &R, &S->origin), 0);
+        S->action = strdup(actions[c]);
+        S->first = 1;
+        S->last = clips[c]->nframes;
+        S->start = r;
+        S->nframes = clips[c]->nframes;
+        for (int t = 0; t < R.rows; t++, r++) {
+            for (int d = 0; d < D; d++) GPM_AT(&m->Y, r, d) = GPM_AT(&R, t, d);
+            double th = 2 * PI * t / R.rows;
+            GPM_AT(&m->X, r, 0) = 3.0 * c + cos(th);
+            GPM_AT(&m->X, r, 1) = sin(th);
+        }
+        gpm_mat_destroy(&R);
+    }
+    m->D = D;
+    m->W = malloc((size_t)D * sizeof *m->W);
+    for (int d = 0; d < D; d++) m->W[d] = 1;
+    m->theta[0] = m->theta[1] = 1;
+    m->theta[2] = 100;
+    m->thetad[0] = 0.1;
+    m->thetad[1] = m->thetad[2] = 1;
+    m->thetad[3] = 100;
+    m->stage = GPM_STAGE_CONSTRAINED;
+    return m;
+}
+
+/* X := two fixed linear projections of the centred poses, each scaled to unit spread, so that
+ * pose -> latent is a smooth function (a GP can near-interpolate it). */
+static void latent_from_poses(gpm_model_t *m)
+{
+    int N = m->Y.rows, D = m->D;
+    for (int c = 0; c < 2; c++) {
+        double s = 0, s2 = 0;
+        for (int r = 0; r < N; r++) {
+            double v = 0;
+            for (int d = 0; d < D; d++) v += GPM_AT(&m->Y, r, d) * (c ? sin(1.7 * d + 0.3) : cos(0.9 * d));
+            GPM_AT(&m->X, r, c) = v;
+            s += v;
+            s2 += v * v;
+        }
+        double mu = s / N, sd = sqrt(s2 / N - mu * mu);
+        for (int r = 0; r < N; r++) GPM_AT(&m->X, r, c) = (GPM_AT(&m->X, r, c) - mu) / sd;
+    }
+}
+
+
+/* Rows of Y (nframes x D) a path visits: r0 .. r0+n-1 of the model's Y. */
+static void add_rows(int *nodes, int *k, int r0, int n)
+{
+    for (int t = 0; t < n; t++) nodes[(*k)++] = r0 + t;
+}
+
+/* walk (seq 0) and jog (seq 1), 60 frames each at 30 fps, raised to REFIT with two paths:
+ *   0: walk 30,31,32, then an 11-frame slerp segment walk 33 -> jog 27 (refit rows N..N+10),
+ *      then jog 28,29,30: 17 nodes, cost 1.25;
+ *   1: jog 20,21, segment jog 22 -> walk 38 (rows N+11..N+21), walk 39,40: 15 nodes, cost 2.5. */
+static gpm_model_t *refit_model(void)
+{
+    gpm_clip_t *c[2];
+    gpm_synth_opts_t so;
+    gpm_synth_opts_init(&so);
+    so.seconds = 2;
+    assert_int_equal(gpm_synth_clip(&so, &c[0]), 0);
+    so.action = GPM_SYNTH_JOG;
+    so.seed = 2;
+    so.start[0] = 300;
+    so.heading = 1.0;
+    assert_int_equal(gpm_synth_clip(&so, &c[1]), 0);
+    static const char *const act[2] = {"walk", "jog"};
+    gpm_model_t *m = make_model(c, 2, act);
+    gpm_clip_destroy(c[0]);
+    gpm_clip_destroy(c[1]);
+    latent_from_poses(m);
+    int N = m->Y.rows, D = m->D, q = m->X.cols;
+    gpm_pose_desc_t desc;
+    gpm_mat_t s1, s2;
+    assert_int_equal(gpm_pose_desc_init(&m->layout, m->skel, D, &desc), 0);
+    assert_int_equal(gpm_interp_segment(m, &desc, GPM_INTERP_SLERP, 0, 33, 1, 27, 11, &s1), 0);
+    assert_int_equal(gpm_interp_segment(m, &desc, GPM_INTERP_SLERP, 1, 22, 0, 38, 11, &s2), 0);
+    gpm_pose_desc_destroy(&desc);
+    gpm_model_refit_t *R = &m->refit;
+    R->nbase = N;
+    assert_int_equal(gpm_mat_init(&R->Y, N + 22, D), 0);
+    assert_int_equal(gpm_mat_init(&R->X, N + 22, q), 0);
+    for (int d = 0; d < D; d++) {
+        for (int r = 0; r < N; r++) GPM_AT(&R->Y, r, d) = GPM_AT(&m->Y, r, d);
+        for (int k = 0; k < 11; k++) {
+            GPM_AT(&R->Y, N + k, d) = GPM_AT(&s1, k, d);
+            GPM_AT(&R->Y, N + 11 + k, d) = GPM_AT(&s2, k, d);
+        }
+    }
+    for (int k = 0; k < q; k++)
+        for (int r = 0; r < N; r++) GPM_AT(&R->X, r, k) = GPM_AT(&m->X, r, k);
+    gpm_mat_destroy(&s1);
+    gpm_mat_destroy(&s2);
+    R->W = malloc((size_t)D * sizeof *R->W);
+    memcpy(R->W, m->W, (size_t)D * sizeof *R->W);
+    memcpy(R->theta, m->theta, sizeof R->theta);
+    memcpy(R->thetad, m->thetad, sizeof R->thetad);
+    R->lambda = 1;
+    m->paths = calloc(2, sizeof *m->paths);
+    m->npaths = 2;
+    gpm_model_path_t *P = &m->paths[0];
+    P->from = 0, P->to = 1, P->rank = 0, P->cost = 1.25, P->nnodes = 17;
+    P->nodes = malloc(17 * sizeof(int));
+    int k = 0;
+    add_rows(P->nodes, &k, 30, 3);
+    add_rows(P->nodes, &k, N, 11);
+    add_rows(P->nodes, &k, 60 + 28, 3);
+    assert_int_equal(k, 17);
+    P = &m->paths[1];
+    P->from = 1, P->to = 0, P->rank = 0, P->cost = 2.5, P->nnodes = 15;
+    P->nodes = malloc(15 * sizeof(int));
+    k = 0;
+    add_rows(P->nodes, &k, 60 + 20, 2);
+    add_rows(P->nodes, &k, N + 11, 11);
+    add_rows(P->nodes, &k, 39, 2);
+    assert_int_equal(k, 15);
+    m->stage = GPM_STAGE_REFIT;
+    assert_int_equal(gpm_model_check(m), 0);
+    return m;
+}
+
+static char dir[256], outdir[300], index_path[300];
+
+static int setup(void **state)
+{
+    (void)state;
+    snprintf(dir, sizeof dir, "/tmp/gpm-test-export-%ld.tmp", (long)getpid());
+    snprintf(outdir, sizeof outdir, "%s/clips/", dir); /* two levels missing, trailing slash */
+    snprintf(index_path, sizeof index_path, "%s/index.tsv.tmp", dir);
+    return 0;
+}
+
+/* rm -r of our own temporary folder (two levels, regular files only) */
+static void rm_tree(const char *d)
+{
+    DIR *h = opendir(d);
+    if (!h) return;
+    struct dirent *e;
+    char p[700];
+    while ((e = readdir(h))) {
+        if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, "..")) continue;
+        snprintf(p, sizeof p, "%s/%s", d, e->d_name);
+        struct stat sb;
+        if (stat(p, &sb) == 0 && S_ISDIR(sb.st_mode)) rm_tree(p);
+        else unlink(p);
+    }
+    closedir(h);
+    rmdir(d);
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    rm_tree(dir);
+    return 0;
+}
+
+static int count_files(const char *d)
+{
+    DIR *h = opendir(d);
+    assert_non_null(h);
+    int n = 0;
+    struct dirent *e;
+    while ((e = readdir(h))) n += e->d_name[0] != '.';
+    closedir(h);
+    return n;
+}
+
+/* Trajectory joint (Hips) world positions of every frame: 3 per frame. */
+static double *hips_track(const gpm_clip_t *c)
+{
+    int h = gpm_skeleton_find(c->skel, "Hips");
+    assert_true(h >= 0);
+    double *pos = malloc((size_t)c->skel->njoints * 3 * sizeof *pos), *out = malloc((size_t)c->nframes * 3 * sizeof *out);
+    for (int t = 0; t < c->nframes; t++) {
+        gpm_skeleton_fk(c->skel, c->data + (size_t)t * (size_t)c->skel->nchan, pos, NULL);
+        memcpy(out + 3 * t, pos + 3 * h, 3 * sizeof *out);
+    }
+    free(pos);
+    return out;
+}
+
+static double step_at(const double *P, int t) /* |p_{t+1} - p_t| */
+{
+    double s = 0;
+    for (int k = 0; k < 3; k++) s += (P[3 * (t + 1) + k] - P[3 * t + k]) * (P[3 * (t + 1) + k] - P[3 * t + k]);
+    return sqrt(s);
+}
+
+/* Root steps across a seam between frames t and t+1 compared with the mean step of the 4 frames
+ * on either side; returns the ratio. */
+static double seam_ratio(const double *P, int n, int t)
+{
+    double s = 0;
+    int c = 0;
+    for (int u = t - 4; u <= t + 4; u++)
+        if (u != t && u >= 0 && u + 1 < n) {
+            s += step_at(P, u);
+            c++;
+        }
+    return step_at(P, t) / (s / c);
+}
+
+static void check_clip(const gpm_model_t *m, const char *name, int nin, int nn, int nout, int src_seq, int src_frame)
+{
+    char p[700];
+    snprintf(p, sizeof p, "%s%s", outdir, name);
+    gpm_clip_t *c = NULL;
+    assert_int_equal(gpm_bvh_read(p, NULL, &c), 0);
+    assert_int_equal(c->nframes, nin + nn + nout);
+    assert_true(fabs(c->frame_time - 1.0 / 30) < 1e-6);
+    double *P = hips_track(c);
+    double r1 = seam_ratio(P, c->nframes, nin - 1), r2 = seam_ratio(P, c->nframes, nin + nn - 1);
+    print_message("%s: %d frames, root step at the seams %.3f and %.3f x the neighbouring mean\n", name,
+                  c->nframes, r1, r2);
+    assert_true(r1 < 2.0 && r1 > 0.5);
+    assert_true(r2 < 2.0 && r2 > 0.5);
+    /* the lead-in is the source sequence where it really was: decode it from its origin */
+    gpm_clip_t *s = NULL;
+    const gpm_model_seq_t *S = &m->seq[src_seq];
+    assert_int_equal(gpm_feature_decode(&m->layout, m->skel, &m->Y, S->start, S->nframes, &S->origin, &s), 0);
+    double *Q = hips_track(s);
+    double worst = 0;
+    for (int t = 0; t < nin; t++)
+        for (int k = 0; k < 3; k++) {
+            double e = fabs(P[3 * t + k] - Q[3 * (src_frame - nin + t) + k]);
+            if (e > worst) worst = e;
+        }
+    print_message("%s: lead-in vs the source trajectory: worst %.2g cm\n", name, worst);
+    assert_true(worst < 1e-3);
+    free(P);
+    free(Q);
+    gpm_clip_destroy(c);
+    gpm_clip_destroy(s);
+}
+
+static void test_export_clips_and_index(void **state)
+{
+    (void)state;
+    gpm_model_t *m = refit_model();
+    gpm_pipeline_opts_t o;
+    gpm_pipeline_opts_init(&o);
+    o.lead_in = o.lead_out = 20;
+    assert_int_equal(gpm_stage_export(m, &o, outdir, index_path), 0);
+    assert_int_equal(count_files(outdir), 2); /* no temp files left behind */
+    check_clip(m, "walk-jog-1.bvh", 20, 17, 20, 0, 30);
+    check_clip(m, "jog-walk-1.bvh", 20, 15, 19, 1, 20); /* lead-out clipped: walk 41..59 */
+    char *buf = NULL;
+    size_t len = 0;
+    assert_int_equal(gpm_file_slurp(index_path, &buf, &len), 0);
+    assert_string_equal(buf,
+                        "clip\tfrom\tto\trank\tsource_seq\tsource_frame\ttarget_seq\ttarget_frame\tcost\tlead_in\tpath_frames\tlead_out\n"
+                        "walk-jog-1.bvh\twalk\tjog\t1\t0\t31\t1\t31\t1.25\t20\t17\t20\n"
+                        "jog-walk-1.bvh\tjog\twalk\t1\t1\t21\t0\t41\t2.5\t20\t15\t19\n");
+    free(buf);
+    /* a longer lead-in than the source has is shortened to what there is (30 frames before walk 30) */
+    o.lead_in = 45;
+    gpm_export_info_t in;
+    gpm_clip_t *c = NULL;
+    assert_int_equal(gpm_export_path_clip(m, 0, o.lead_in, 0, &c, &in), 0);
+    assert_int_equal(in.lead_in, 30);
+    assert_int_equal(in.lead_out, 0);
+    assert_int_equal(c->nframes, 47);
+    gpm_clip_destroy(c);
+    gpm_model_destroy(&m);
+}
+
+static void test_export_names(void **state)
+{
+    (void)state;
+    gpm_model_t *m = refit_model();
+    char buf[64];
+    free(m->seq[0].action);
+    m->seq[0].action = strdup("walk fast/2");
+    m->paths[1].rank = 2;
+    assert_int_equal(gpm_export_clip_name(m, 0, buf, sizeof buf), 0);
+    assert_string_equal(buf, "walk_fast_2-jog-1.bvh");
+    assert_int_equal(gpm_export_clip_name(m, 1, buf, sizeof buf), 0);
+    assert_string_equal(buf, "jog-walk_fast_2-3.bvh");
+    assert_int_equal(gpm_export_clip_name(m, 1, buf, 8), GPM_EUSAGE);
+    gpm_model_destroy(&m);
+}
+
+static void test_export_failures(void **state)
+{
+    (void)state;
+    gpm_model_t *m = refit_model();
+    gpm_pipeline_opts_t o;
+    gpm_pipeline_opts_init(&o);
+    char idx2[400], fileaspath[400];
+    snprintf(idx2, sizeof idx2, "%s/index2.tsv.tmp", dir);
+    /* two paths with one name: the first clip is written, the index never is */
+    m->paths[1].from = 0;
+    m->paths[1].to = 1;
+    assert_int_equal(gpm_stage_export(m, &o, outdir, idx2), GPM_EDATA);
+    assert_non_null(strstr(gpm_last_error(), "walk-jog-1.bvh"));
+    assert_int_equal(access(idx2, F_OK), -1);
+    /* a path that does not start in its source sequence */
+    m->paths[1].from = 1;
+    m->paths[1].to = 0;
+    m->paths[1].nodes[0] = 5; /* a walk row, but the path leaves jog */
+    assert_int_equal(gpm_stage_export(m, &o, outdir, idx2), GPM_EDATA);
+    assert_int_equal(access(idx2, F_OK), -1);
+    m->paths[1].nodes[0] = 80;
+    /* a node outside the refit set */
+    m->paths[1].nodes[3] = m->refit.Y.rows + 4;
+    assert_int_equal(gpm_stage_export(m, &o, outdir, idx2), GPM_EDATA);
+    m->paths[1].nodes[3] = m->refit.nbase + 12;
+    /* outdir is a regular file */
+    snprintf(fileaspath, sizeof fileaspath, "%s/afile.tmp", dir);
+    assert_int_equal(gpm_file_save(fileaspath, "x", 1), 0);
+    assert_int_equal(gpm_stage_export(m, &o, fileaspath, idx2), GPM_EIO);
+    /* wrong stage */
+    m->stage = GPM_STAGE_PRUNED;
+    assert_int_equal(gpm_stage_export(m, &o, outdir, idx2), GPM_EUSAGE);
+    m->stage = GPM_STAGE_REFIT;
+    assert_int_equal(gpm_stage_export(m, &o, outdir, idx2), 0);
+    assert_int_equal(access(idx2, F_OK), 0);
+    gpm_model_destroy(&m);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_export_clips_and_index),
+        cmocka_unit_test(test_export_names),
+        cmocka_unit_test(test_export_failures),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
