@@ -60,7 +60,7 @@ BIN        = $(BUILD)/gpmgm
 DEPS_STAMP = $(BUILD)/.deps-ok
 VERSION_H  = $(BUILD)/version.h
 
-.PHONY: all demo test unit-test cli-test asan bench install uninstall clean deps check-untracked fuzz
+.PHONY: check-blender all demo test unit-test cli-test asan bench install uninstall clean deps check-untracked fuzz
 
 all: $(BIN)
 
@@ -78,7 +78,7 @@ $(VERSION_H): FORCE | $(DEPS_STAMP)
 	@printf '#define GPM_VERSION "%s"\n#define GPM_BUILD_FLAGS "%s"\n' "$(GIT_VERSION)" "$(CC) $(STD_FLAGS) $(CFLAGS) $(SAN_FLAGS)" > $@.new
 	@if cmp -s $@.new $@; then rm -f $@.new; else mv $@.new $@; fi
 FORCE:
-.PRECIOUS: $(BUILD)/gen/%.c
+.SECONDARY: $(XSD_FILES:formats/%.xsd=$(BUILD)/gen/%_xsd.c)
 
 $(BUILD)/%.o: %.c | $(DEPS_STAMP) $(VERSION_H)
 	@mkdir -p $(dir $@)
@@ -118,6 +118,10 @@ demo: $(BIN)
 
 bench: $(BIN) $(BENCH_BINS)
 	$(Q)MOCAP_DIR=$(MOCAP_DIR) PEERS_DIR=$(PEERS_DIR) BUILD=$(BUILD) sh scripts/bench.sh $(BIN)
+
+# Optional, not in CI: Blender's own BVH importer reads what we write (needs Debian's blender).
+check-blender: $(BIN)
+	$(Q)MOCAP_DIR=$(MOCAP_DIR) sh scripts/check_blender.sh $(BIN)
 
 install: $(BIN) $(LIB)
 	install -d $(DESTDIR)$(bindir) $(DESTDIR)$(libdir) $(DESTDIR)$(includedir)/gpmgm $(DESTDIR)$(libdir)/pkgconfig

@@ -32,75 +32,9 @@ void gpm_bvh_write_opts_init(gpm_bvh_write_opts_t *o)
 /* ------------------------------------------------------------------------------------------ */
 /* Strict number parsing for the frame block */
 
-static const double pow10_exact[23] = {
-    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11,
-    1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
-
 static int is_digit(char c) { return c >= '0' && c <= '9'; }
 static int is_blank(char c) { return c == ' ' || c == '\t' || c == '\f' || c == '\v'; }
 static int is_eol(char c) { return c == '\n' || c == '\r'; }
-
-/* Parse a decimal number [+-]digits[.digits][(e|E)[+-]digits] at p (at least one mantissa digit).
- * Returns the end of the number or NULL. Only decimal syntax is accepted, so nan, inf and hex never
- * get through. Up to 19 significant digits and |exponent| <= 22 the result is m * 10^e or m / 10^e
- * with both operands exact (Clinger's fast path), i.e. correctly rounded like strtod; anything else
- * goes to strtod on a copy. The caller checks what follows the number. */
-static const char *parse_num(const char *p, const char *end, double *out)
-{
-    const char *s = p;
-    int neg = 0, nd = 0, exact = 1, ndig = 0;
-    uint64_t m = 0;
-    long e10 = 0;
-    if (p < end && (*p == '-' || *p == '+')) neg = *p++ == '-';
-    while (p < end && is_digit(*p)) {
-        int d = *p++ - '0';
-        ndig++;
-        if (m == 0 && d == 0) continue;
-        if (nd < 19) { m = m * 10 + (uint64_t)d; nd++; }
-        else { e10++; if (d) exact = 0; }
-    }
-    if (p < end && *p == '.') {
-        p++;
-        while (p < end && is_digit(*p)) {
-            int d = *p++ - '0';
-            ndig++;
-            if (m == 0 && d == 0) { e10--; continue; }
-            if (nd < 19) { m = m * 10 + (uint64_t)d; nd++; e10--; }
-            else if (d) exact = 0;
-        }
-    }
-    if (ndig == 0) return NULL;
-    if (p < end && (*p == 'e' || *p == 'E')) {
-        long ex = 0;
-        int eneg = 0;
-        p++;
-        if (p < end && (*p == '-' || *p == '+')) eneg = *p++ == '-';
-        if (p >= end || !is_digit(*p)) return NULL;
-        while (p < end && is_digit(*p)) {
-            if (ex < 100000) ex = ex * 10 + (*p - '0');
-            p++;
-        }
-        e10 += eneg ? -ex : ex;
-    }
-    double v;
-    if (m == 0) {
-        v = 0.0;
-    } else if (exact && m <= ((uint64_t)1 << 53) && e10 >= -22 && e10 <= 22) {
-        v = e10 < 0 ? (double)m / pow10_exact[-e10] : (double)m * pow10_exact[e10];
-    } else {
-        char tmp[128];
-        size_t n = (size_t)(p - s);
-        if (n >= sizeof tmp) return NULL;
-        memcpy(tmp, s, n);
-        tmp[n] = '\0';
-        v = strtod(tmp, NULL);
-        if (!isfinite(v)) return NULL;
-        *out = v; /* strtod applied the sign */
-        return p;
-    }
-    *out = neg ? -v : v;
-    return p;
-}
 
 /* ------------------------------------------------------------------------------------------ */
 /* HIERARCHY */
@@ -503,7 +437,7 @@ static int parse_frames(gpm_scan_t *sc, long nframes, int nchan, const double *u
                 goto out;
             }
             double v;
-            const char *e = parse_num(p, end, &v);
+            const char *e = gpm_parse_number(p, end, &v);
             if (!e || (e < end && !is_blank(*e) && !is_eol(*e))) {
                 const char *te = p;
                 while (te < end && !is_blank(*te) && !is_eol(*te)) te++;
@@ -1006,8 +940,8 @@ int gpm_bvh_save(const char *path, const gpm_clip_t *clip, const gpm_bvh_write_o
 {
     gpm_str_t o = GPM_STR_INIT;
     int rc = gpm_bvh_write(clip, opts, &o);
-    if (rc == 0) rc = gpm_file_save(path, o.s ? o.s : "", o.l);
-    if (rc < 0) gpm_error_wrap(rc, "%s", path);
+    if (rc < 0) gpm_error_wrap(rc, "%s", path); /* gpm_file_save's own messages name the path */
+    else rc = gpm_file_save(path, o.s ? o.s : "", o.l);
     gpm_str_free(&o);
     return rc;
 }

@@ -1,6 +1,7 @@
 #include "textscan.h"
 
 #include <errno.h>
+#include <stdint.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -115,23 +116,80 @@ const char *gpm_tok_quote(const char *tok, size_t len, char *buf, size_t size)
     return buf;
 }
 
+static const double pow10_exact[23] = {
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11,
+    1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+
+static int digit(char c) { return c >= '0' && c <= '9'; }
+
+/* Parse a decimal number [+-]digits[.digits][(e|E)[+-]digits] at p (at least one mantissa digit).
+ * Returns the end of the number or NULL. Only decimal syntax is accepted, so nan, inf and hex never
+ * get through. Up to 19 significant digits and |exponent| <= 22 the result is m * 10^e or m / 10^e
+ * with both operands exact (Clinger's fast path), i.e. correctly rounded like strtod; anything else
+ * goes to strtod on a copy. The caller checks what follows the number. */
+const char *gpm_parse_number(const char *p, const char *end, double *out)
+{
+    const char *s = p;
+    int neg = 0, nd = 0, exact = 1, ndig = 0;
+    uint64_t m = 0;
+    long e10 = 0;
+    if (p < end && (*p == '-' || *p == '+')) neg = *p++ == '-';
+    while (p < end && digit(*p)) {
+        int d = *p++ - '0';
+        ndig++;
+        if (m == 0 && d == 0) continue;
+        if (nd < 19) { m = m * 10 + (uint64_t)d; nd++; }
+        else { e10++; if (d) exact = 0; }
+    }
+    if (p < end && *p == '.') {
+        p++;
+        while (p < end && digit(*p)) {
+            int d = *p++ - '0';
+            ndig++;
+            if (m == 0 && d == 0) { e10--; continue; }
+            if (nd < 19) { m = m * 10 + (uint64_t)d; nd++; e10--; }
+            else if (d) exact = 0;
+        }
+    }
+    if (ndig == 0) return NULL;
+    if (p < end && (*p == 'e' || *p == 'E')) {
+        long ex = 0;
+        int eneg = 0;
+        p++;
+        if (p < end && (*p == '-' || *p == '+')) eneg = *p++ == '-';
+        if (p >= end || !digit(*p)) return NULL;
+        while (p < end && digit(*p)) {
+            if (ex < 100000) ex = ex * 10 + (*p - '0');
+            p++;
+        }
+        e10 += eneg ? -ex : ex;
+    }
+    double v;
+    if (m == 0) {
+        v = 0.0;
+    } else if (exact && m <= ((uint64_t)1 << 53) && e10 >= -22 && e10 <= 22) {
+        v = e10 < 0 ? (double)m / pow10_exact[-e10] : (double)m * pow10_exact[e10];
+    } else {
+        char tmp[128];
+        size_t n = (size_t)(p - s);
+        if (n >= sizeof tmp) return NULL;
+        memcpy(tmp, s, n);
+        tmp[n] = '\0';
+        v = strtod(tmp, NULL);
+        if (!isfinite(v)) return NULL;
+        *out = v; /* strtod applied the sign */
+        return p;
+    }
+    *out = neg ? -v : v;
+    return p;
+}
+
 int gpm_parse_double(const char *tok, size_t len, double *x)
 {
-    char tmp[64];
-    char *endp;
-    if (len == 0 || len >= sizeof tmp) return -1;
-    /* Only decimal notation: this refuses nan, inf and hex floats, which strtod would accept. */
-    for (size_t i = 0; i < len; i++) {
-        char c = tok[i];
-        if (!((c >= '0' && c <= '9') || c == '.' || c == '-' || c == '+' || c == 'e' || c == 'E'))
-            return -1;
-    }
-    memcpy(tmp, tok, len);
-    tmp[len] = '\0';
-    errno = 0;
-    double v = strtod(tmp, &endp);
-    if (endp != tmp + len) return -1;
-    if (!isfinite(v) || (errno == ERANGE && fabs(v) > 1.0)) return -1;
+    double v;
+    if (len == 0) return -1;
+    const char *e = gpm_parse_number(tok, tok + len, &v);
+    if (e != tok + len) return -1;
     *x = v;
     return 0;
 }

@@ -42,6 +42,11 @@ int gpm_scan_double(gpm_scan_t *sc, double *x, const char *what) GPM_RESULT_USED
 int gpm_scan_long(gpm_scan_t *sc, long *x, long lo, long hi, const char *what) GPM_RESULT_USED;
 /* Record "path:line: MESSAGE" and return GPM_EDATA. */
 int gpm_scan_error(const gpm_scan_t *sc, const char *fmt, ...) GPM_FORMAT(2, 3);
+/* Parse a decimal number [+-]digits[.digits][(e|E)[+-]digits] starting at p (not beyond end):
+ * the end of the number, or NULL when there is none or it is not finite. nan, inf and hex are
+ * never numbers here. Correctly rounded (Clinger's fast path, strtod otherwise). The caller checks
+ * what follows. */
+const char *gpm_parse_number(const char *p, const char *end, double *out);
 /* Parse a whole token as a finite double (strict). Returns 0 or -1 (no message). */
 int gpm_parse_double(const char *tok, size_t len, double *x);
 /* Quote up to 24 bytes of a token for messages, into buf of size >= 40. */

@@ -30,7 +30,7 @@
 #define LLR_K 8
 #define LLR_REG 1e-3
 #define LLR_GAMMA 1.0
-#define PAIR_GAMMA_DEFAULT 1e4
+#define PAIR_GAMMA_DEFAULT 1e3
 
 static int cmp_pair(const void *a, const void *b)
 {

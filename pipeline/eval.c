@@ -14,8 +14,10 @@
 /* Above this many training frames a joint's GP uses every k-th one: the Cholesky is cubic and the
  * figure is a mean over many frames, so thinning changes it little. */
 #define MAX_TRAIN 3000
-/* A BVH rotation channel "varies" above this decoded range (radians). */
-#define DOF_VARY_TOL 0.01
+/* A BVH rotation channel "varies" when its decoded range exceeds both this (radians, 2 degrees)
+ * and DOF_VARY_REL of the joint's largest channel range. */
+#define DOF_VARY_TOL 0.035
+#define DOF_VARY_REL 0.1
 
 void gpm_eval_opts_init(gpm_eval_opts_t *o)
 {
@@ -298,6 +300,84 @@ static int sub_rows(const gpm_mat_t *Y, int r0, int n, gpm_mat_t *out)
     return 0;
 }
 
+/* Eigenvectors of the symmetric 3x3 matrix A (row-major, destroyed) by cyclic Jacobi: V's
+ * columns. Orthonormal even for repeated eigenvalues, which a closed form would not give. */
+static void jacobi3(double A[9], double V[9])
+{
+    for (int i = 0; i < 9; i++) V[i] = i % 4 == 0;
+    for (int sweep = 0; sweep < 50; sweep++) {
+        double off = A[1] * A[1] + A[2] * A[2] + A[5] * A[5];
+        if (off < 1e-30) break;
+        for (int p = 0; p < 3; p++)
+            for (int r = p + 1; r < 3; r++) {
+                double apr = A[p * 3 + r];
+                if (fabs(apr) < 1e-300) continue;
+                double th = (A[r * 3 + r] - A[p * 3 + p]) / (2 * apr);
+                double t = (th >= 0 ? 1 : -1) / (fabs(th) + sqrt(th * th + 1));
+                double cs = 1 / sqrt(t * t + 1), sn = t * cs;
+                for (int k = 0; k < 3; k++) {
+                    double akp = A[k * 3 + p], akr = A[k * 3 + r];
+                    A[k * 3 + p] = cs * akp - sn * akr;
+                    A[k * 3 + r] = sn * akp + cs * akr;
+                }
+                for (int k = 0; k < 3; k++) {
+                    double apk = A[p * 3 + k], ark = A[r * 3 + k];
+                    A[p * 3 + k] = cs * apk - sn * ark;
+                    A[r * 3 + k] = sn * apk + cs * ark;
+                }
+                for (int k = 0; k < 3; k++) {
+                    double vkp = V[k * 3 + p], vkr = V[k * 3 + r];
+                    V[k * 3 + p] = cs * vkp - sn * vkr;
+                    V[k * 3 + r] = sn * vkp + cs * vkr;
+                }
+            }
+    }
+}
+
+/* Ranges (sorted, largest first) of joint i's exp maps over the training rows along their three
+ * principal axes: how many directions the joint really moves in, whatever its Euler channels. */
+static void expmap_ranges(const ctx_t *c, int i, double range[3])
+{
+    double mean[3] = {0, 0, 0}, C[9] = {0}, V[9], v[3], lo[3], hi[3];
+    for (int r = 0; r < c->N; r++) {
+        gpm_mat_to_expmap(c->srot + ((size_t)r * c->nrot + i) * 9, v);
+        for (int a = 0; a < 3; a++) mean[a] += v[a] / c->N;
+    }
+    for (int r = 0; r < c->N; r++) {
+        gpm_mat_to_expmap(c->srot + ((size_t)r * c->nrot + i) * 9, v);
+        for (int a = 0; a < 3; a++)
+            for (int b = 0; b < 3; b++) C[3 * a + b] += (v[a] - mean[a]) * (v[b] - mean[b]) / c->N;
+    }
+    jacobi3(C, V);
+    for (int a = 0; a < 3; a++) {
+        lo[a] = INFINITY;
+        hi[a] = -INFINITY;
+    }
+    for (int r = 0; r < c->N; r++) {
+        gpm_mat_to_expmap(c->srot + ((size_t)r * c->nrot + i) * 9, v);
+        for (int a = 0; a < 3; a++) {
+            double x = V[a] * v[0] + V[3 + a] * v[1] + V[6 + a] * v[2];
+            lo[a] = fmin(lo[a], x);
+            hi[a] = fmax(hi[a], x);
+        }
+    }
+    for (int a = 0; a < 3; a++) range[a] = c->N > 0 ? hi[a] - lo[a] : 0;
+    qsort(range, 3, sizeof(double), cmp_double);
+    double t = range[0];
+    range[0] = range[2];
+    range[2] = t;
+}
+
+/* A motion range counts as a degree of freedom above this share of the joint's largest one or
+ * DOF_VARY_TOL, whichever is larger: capture noise moves every channel a little. */
+static int count_varying(const double *range, int n, double largest)
+{
+    double thr = fmax(DOF_VARY_TOL, DOF_VARY_REL * largest);
+    int d = 0;
+    for (int k = 0; k < n; k++) d += range[k] > thr;
+    return d;
+}
+
 /* Dof per joint and source foot data, from the decoded training sequences. */
 static int scan_sources(ctx_t *c, int *dof, double *src_speed)
 {
@@ -371,12 +451,26 @@ static int scan_sources(ctx_t *c, int *dof, double *src_speed)
     }
     for (int i = 0; i < c->nrot; i++) {
         const gpm_joint_t *J = &s->joints[c->rd[i].joint];
-        int d = 0;
-        for (int k = 0; k < J->nchan; k++) {
-            if (J->chan[k] < GPM_CH_XROT || J->chan[k] > GPM_CH_ZROT) continue;
-            if (s->source == GPM_SRC_ASF || hi[J->chan0 + k] - lo[J->chan0 + k] > DOF_VARY_TOL) d++;
+        double chr[3], er[3], largest = 0;
+        int nr = 0;
+        for (int k = 0; k < J->nchan && nr < 3; k++)
+            if (J->chan[k] >= GPM_CH_XROT && J->chan[k] <= GPM_CH_ZROT) {
+                chr[nr] = hi[J->chan0 + k] - lo[J->chan0 + k];
+                largest = fmax(largest, chr[nr]);
+                nr++;
+            }
+        if (s->source == GPM_SRC_ASF) {
+            dof[i] = nr;
+            continue;
         }
-        dof[i] = d;
+        /* Decoded Euler channels can swap branch near gimbal lock (a knee flexed past 90 degrees
+         * in a ZXY order), so that constant channels appear to move: the count is capped by the
+         * directions the rotations really span. */
+        expmap_ranges(c, i, er);
+        int d = count_varying(chr, nr, largest), e = count_varying(er, 3, er[0]);
+        dof[i] = d < e ? d : e;
+        gpm_log(GPM_LOG_DEBUG, "eval: %s: rotation channel ranges %.3g %.3g %.3g, principal ranges %.3g %.3g %.3g rad: %d dof",
+                J->name, nr > 0 ? chr[0] : 0, nr > 1 ? chr[1] : 0, nr > 2 ? chr[2] : 0, er[0], er[1], er[2], dof[i]);
     }
     *src_speed = scount ? ssum / scount : NAN;
 done:
@@ -493,6 +587,42 @@ typedef struct {
     long seam_n;
 } footacc_t;
 
+static int clampi(int v, int lo, int hi) { return v < lo ? lo : v > hi ? hi : v; }
+
+/* Contact label of foot f in frame k of candidate cand: planted when both frames it blends are
+ * planted in their clips (interpolate.h: source row i+da+k, target row j+db-n+1+k, clamped). */
+static int blend_label(const ctx_t *c, int cand, int k, int f)
+{
+    const gpm_model_t *m = c->m;
+    const gpm_model_candidate_t *C = &m->candidates[cand];
+    if (C->endpoint < 0 || C->endpoint >= m->nendpoints) return -1;
+    const gpm_model_endpoint_t *E = &m->endpoints[C->endpoint];
+    if (E->a < 0 || E->a >= m->nseq || E->b < 0 || E->b >= m->nseq) return -1;
+    const gpm_model_seq_t *A = &m->seq[E->a], *B = &m->seq[E->b];
+    int ra = clampi(E->i + C->from_offset + k, 0, A->nframes - 1);
+    int rb = clampi(E->j + C->to_offset - C->length + 1 + k, 0, B->nframes - 1);
+    return c->contact[((size_t)A->start + ra) * c->nfeet + f] && c->contact[((size_t)B->start + rb) * c->nfeet + f];
+}
+
+/* Contact label of foot f in a path frame: the source label for a sample row, the blend label for
+ * a candidate row (a refit extra row is matched to the candidate row it copies), -1 when unknown. */
+static int frame_label(const ctx_t *c, int seg, int row, const double *pose, int f)
+{
+    const gpm_model_t *m = c->m;
+    if (seg < m->nseq) return c->contact[((size_t)m->seq[seg].start + row) * c->nfeet + f];
+    if (seg < m->nseq + m->ncandidates) return blend_label(c, seg - m->nseq, row, f);
+    for (int k = 0; k < m->ncandidates; k++) {
+        const gpm_mat_t *P = &m->candidates[k].poses;
+        if (P->cols != c->D) continue;
+        for (int r = 0; r < P->rows; r++) {
+            int d = 0;
+            while (d < c->D && GPM_AT(P, r, d) == pose[d]) d++;
+            if (d == c->D) return blend_label(c, k, r, f);
+        }
+    }
+    return -1;
+}
+
 /* Smoothness and foot figures of path p; appends its transition frames' exp maps (per joint) to
  * tv (nrot arrays) at *ntv. */
 static int eval_path(ctx_t *c, int p, const gpm_eval_joint_t *joints, gpm_eval_path_t *E, double **tv,
@@ -604,11 +734,8 @@ static int eval_path(ctx_t *c, int p, const gpm_eval_joint_t *joints, gpm_eval_p
                 if (!near) continue;
                 int in[2];
                 for (int e = 0; e < 2; e++) {
-                    int u = t + e;
-                    if (seg[u] < nseg_seq)
-                        in[e] = c->contact[((size_t)m->seq[seg[u]].start + row[u]) * c->nfeet + f];
-                    else
-                        in[e] = fp[((size_t)u * c->nfeet + f) * 3 + m->skel->up] - mh <= c->hthr;
+                    int u = t + e, lab = frame_label(c, seg[u], row[u], poses + (size_t)u * D, f);
+                    in[e] = lab >= 0 ? lab : fp[((size_t)u * c->nfeet + f) * 3 + m->skel->up] - mh <= c->hthr;
                 }
                 if (!in[0] || !in[1]) continue;
                 const double *p0 = fp + ((size_t)t * c->nfeet + f) * 3, *p1 = p0 + (size_t)c->nfeet * 3;

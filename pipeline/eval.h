@@ -13,8 +13,12 @@
  *      "Transition frames" are the path nodes that are not sample rows (candidate poses, or refit
  *      rows >= nbase): the sample rows a path starts and ends on are training frames and would
  *      score ~1 trivially. Joints whose three exp-map dims were all dropped as constant are
- *      skipped. Dof = rotation channels in the original skeleton (ASF: its dof count; BVH: the
- *      rotation channels whose decoded range over the training rows exceeds 0.01 rad).
+ *      skipped. Dof = rotation channels in the original skeleton. ASF: its dof count. BVH: the
+ *      rotation channels that vary, i.e. whose range over the training rows (decoded to channels)
+ *      exceeds both 2 degrees and 10% of the joint's largest channel range; because decoded Euler
+ *      angles can change branch near gimbal lock, the count is capped by the number of principal
+ *      axes of the joint's exp maps whose range passes the same test. When a joint has more than
+ *      3000 training frames its GP uses every k-th of them (k the smallest that fits).
  * (ii) smoothness. Per joint, the angular velocity of a step t -> t+1 is w_t = log(R_t^T R_{t+1})
  *      (radians per frame) and its acceleration |w_t - w_{t-1}|; the references are the
  *      smooth_pct percentiles of |w| and of the acceleration over the sample steps inside each

@@ -17,7 +17,8 @@
 # touching $(OUT)/project.xml reruns graph, prune, refit and export. Every output is written
 # atomically by gpmgm (temp file + rename), so an interrupted or failed stage leaves no partial
 # target and the next `make` resumes there; `make -j` is safe (one rule per output file).
-# Changing flags does not rebuild by itself: use `make -B` or remove the stage's file.
+# Flags are inputs too: each stage's options are kept in $(OUT)/.flags/STAGE, rewritten only when
+# they change, so changing GPMGM_GRAPH_FLAGS reruns graph and what follows (GNU make >= 4.2).
 #
 # Variables (set them before the include or on the command line: OUT and ACTIONS name targets
 # and prerequisites, which make expands as it reads the rules):
@@ -67,34 +68,38 @@ GPMGM_CLIPS := $(shell d=$$(dirname '$(ACTIONS)'); \
     awk -v d="$$d" 'NF >= 2 { p = $$2; sub(/:[0-9]+(-[0-9]*)?$$/, "", p); \
         if (substr(p, 1, 1) != "/" && d != ".") p = d "/" p; print p }')
 
+# gpmgm_flags STAGE,FLAGS: the prerequisite that changes when the stage's flags do. Written at parse
+# time with $(file), so flags need no shell quoting; compared as strings (empty subst both ways).
+# $(OUT) is created here too, so no stage has to.
+$(shell mkdir -p $(OUT)/.flags)
+gpmgm_same = $(if $(subst x$1x,,x$2x)$(subst x$2x,,x$1x),,same)
+gpmgm_flags = $(if $(and $(wildcard $(OUT)/.flags/$1),$(call gpmgm_same,$(strip $2),$(strip $(file <$(OUT)/.flags/$1)))),,$(file >$(OUT)/.flags/$1,$(strip $2)))$(OUT)/.flags/$1
+
 GPMGM_STAGE_FILES = $(addprefix $(OUT)/,fit.xml endpoints.xml constrain.xml interpolate.xml \
     project.xml graph.xml prune.xml refit.xml)
 
 .PHONY: gpmgm-all gpmgm-clean
 gpmgm-all: $(GPMGM_MODEL) $(GPMGM_INDEX)
 
-$(OUT)/.dir:
-	@mkdir -p $(@D) && touch $@
-
-$(OUT)/fit.xml: $(ACTIONS) $(GPMGM_CLIPS) $(GPMGM_DEPS) | $(OUT)/.dir
+$(OUT)/fit.xml: $(ACTIONS) $(GPMGM_CLIPS) $(GPMGM_DEPS) $(call gpmgm_flags,fit,$(GPMGM_FLAGS) $(GPMGM_FIT_FLAGS))
 	$(RUN) $(GPMGM) fit --actions $(ACTIONS) $(GPMGM_FLAGS) $(GPMGM_FIT_FLAGS) -o $@
-$(OUT)/endpoints.xml: $(OUT)/fit.xml $(GPMGM_DEPS)
+$(OUT)/endpoints.xml: $(OUT)/fit.xml $(GPMGM_DEPS) $(call gpmgm_flags,endpoints,$(GPMGM_FLAGS) $(GPMGM_ENDPOINTS_FLAGS))
 	$(RUN) $(GPMGM) endpoints $< $(GPMGM_FLAGS) $(GPMGM_ENDPOINTS_FLAGS) -o $@
-$(OUT)/constrain.xml: $(OUT)/endpoints.xml $(GPMGM_DEPS)
+$(OUT)/constrain.xml: $(OUT)/endpoints.xml $(GPMGM_DEPS) $(call gpmgm_flags,constrain,$(GPMGM_FLAGS) $(GPMGM_CONSTRAIN_FLAGS))
 	$(RUN) $(GPMGM) constrain $< $(GPMGM_FLAGS) $(GPMGM_CONSTRAIN_FLAGS) -o $@
-$(OUT)/interpolate.xml: $(OUT)/constrain.xml $(GPMGM_DEPS)
+$(OUT)/interpolate.xml: $(OUT)/constrain.xml $(GPMGM_DEPS) $(call gpmgm_flags,interpolate,$(GPMGM_FLAGS) $(GPMGM_INTERPOLATE_FLAGS))
 	$(RUN) $(GPMGM) interpolate $< $(GPMGM_FLAGS) $(GPMGM_INTERPOLATE_FLAGS) -o $@
-$(OUT)/project.xml: $(OUT)/interpolate.xml $(GPMGM_DEPS)
+$(OUT)/project.xml: $(OUT)/interpolate.xml $(GPMGM_DEPS) $(call gpmgm_flags,project,$(GPMGM_FLAGS) $(GPMGM_PROJECT_FLAGS))
 	$(RUN) $(GPMGM) project $< $(GPMGM_FLAGS) $(GPMGM_PROJECT_FLAGS) -o $@
-$(OUT)/graph.xml: $(OUT)/project.xml $(GPMGM_DEPS)
+$(OUT)/graph.xml: $(OUT)/project.xml $(GPMGM_DEPS) $(call gpmgm_flags,graph,$(GPMGM_FLAGS) $(GPMGM_GRAPH_FLAGS))
 	$(RUN) $(GPMGM) graph $< $(GPMGM_FLAGS) $(GPMGM_GRAPH_FLAGS) -o $@
-$(OUT)/prune.xml: $(OUT)/graph.xml $(GPMGM_DEPS)
+$(OUT)/prune.xml: $(OUT)/graph.xml $(GPMGM_DEPS) $(call gpmgm_flags,prune,$(GPMGM_FLAGS) $(GPMGM_PRUNE_FLAGS))
 	$(RUN) $(GPMGM) prune $< $(GPMGM_FLAGS) $(GPMGM_PRUNE_FLAGS) -o $@
-$(OUT)/refit.xml: $(OUT)/prune.xml $(GPMGM_DEPS)
+$(OUT)/refit.xml: $(OUT)/prune.xml $(GPMGM_DEPS) $(call gpmgm_flags,refit,$(GPMGM_FLAGS) $(GPMGM_REFIT_FLAGS))
 	$(RUN) $(GPMGM) refit $< $(GPMGM_FLAGS) $(GPMGM_REFIT_FLAGS) -o $@
-$(OUT)/clips/index.tsv: $(OUT)/refit.xml $(GPMGM_DEPS)
+$(OUT)/clips/index.tsv: $(OUT)/refit.xml $(GPMGM_DEPS) $(call gpmgm_flags,export,$(GPMGM_FLAGS) $(GPMGM_EXPORT_FLAGS))
 	$(RUN) $(GPMGM) export $< $(GPMGM_FLAGS) $(GPMGM_EXPORT_FLAGS) -d $(@D) -o $@
 
 gpmgm-clean:
-	rm -f $(GPMGM_STAGE_FILES) $(OUT)/.dir
-	rm -rf $(OUT)/clips
+	rm -f $(GPMGM_STAGE_FILES)
+	rm -rf $(OUT)/clips $(OUT)/.flags

@@ -375,7 +375,7 @@ static int graph_gpmgm(gpm_model_t *m, const gpm_pipeline_opts_t *o, const gpm_m
 {
     const int S = o->S, N = m->X.rows;
     double *sigma2 = NULL;
-    int *extra = NULL, *off = NULL, *ends = NULL, rc;
+    int *extra = NULL, *off = NULL, *ends = NULL, *group = NULL, *act = NULL, rc;
     unsigned char *is_start = NULL, *is_end = NULL;
     size_t nx = 0, nall = 0, capall = 0;
     gpm_mgraph_t *mg = NULL;
@@ -421,7 +421,20 @@ static int graph_gpmgm(gpm_model_t *m, const gpm_pipeline_opts_t *o, const gpm_m
             nx++;
         }
     }
-    if ((rc = gpm_mgraph_build_extra(&mg, P, sigma2, &o->graph, extra, nx)) < 0) goto done;
+    /* Each action's samples form a group and all interpolated points another, so neighbourhoods
+     * never join two actions directly, nor a sample to the middle of a candidate: a transition
+     * leaves a sample by a candidate's first point (the guaranteed segments), moves among the
+     * interpolated points and enters the target by a candidate's last point. */
+    group = gpm_malloc((size_t)P->rows + 1, sizeof(int));
+    act = gpm_malloc((size_t)m->nseq + 1, sizeof(int));
+    if (!group || !act) { rc = GPM_ENOMEM; goto done; }
+    if ((rc = gpm_stage_seq_actions(m, act)) < 0) goto done;
+    int nact = 0;
+    for (int s = 0; s < m->nseq; s++) nact = act[s] + 1 > nact ? act[s] + 1 : nact;
+    for (int p = 0; p < P->rows; p++) group[p] = nact;
+    for (int s = 0; s < m->nseq; s++)
+        for (int t = 0; t < m->seq[s].nframes; t++) group[m->seq[s].start + t] = act[s];
+    if ((rc = gpm_mgraph_build_extra(&mg, P, sigma2, &o->graph, extra, nx, group)) < 0) goto done;
     gpm_log(GPM_LOG_INFO, "graph: %d points, %d segments, %zu junctions, %d end points", P->rows,
             gpm_mgraph_n_segments(mg), gpm_mgraph_n_junctions(mg), m->nendpoints);
 
@@ -504,6 +517,8 @@ done:
     gpm_mgraph_destroy(mg);
     free(sigma2);
     free(extra);
+    free(group);
+    free(act);
     free(off);
     free(ends);
     free(is_start);

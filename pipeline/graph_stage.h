@@ -49,7 +49,7 @@ int gpm_stage_seq_actions(const gpm_model_t *m, int *act) GPM_RESULT_USED;
 int gpm_stage_augmented_points(const gpm_model_t *m, gpm_mat_t *P) GPM_RESULT_USED;
 
 /* The rows of S (see above) for window half-width S: *rows is a new sorted array (free()) of
- * *n rows of X. Returns 0 or GPM_ENOMEM. */
+ * *n rows of X; the same set as gpm_project_sample_rows. Returns 0 or GPM_ENOMEM. */
 int gpm_stage_sample_rows(const gpm_model_t *m, int S, int **rows, int *n) GPM_RESULT_USED;
 
 /* sigma^2 at each row of P as defined above (sigma2: caller array of P->rows doubles). With no
@@ -73,7 +73,9 @@ int gpm_pointcloud_distance(const double *p, const double *q, int n, int up, dou
  * placed at the origin) and forward-kinematised, and the cost is gpm_pointcloud_distance between
  * the two clouds of all joints of all compared frames (one rigid planar transform for the whole
  * window, as Kovar et al.). Without a skeleton (matrix fit) it is the mean over compared pairs of
- * the squared Euclidean pose distance. *cost = INFINITY when no pair exists. Returns 0 or < 0. */
+ * the squared Euclidean pose distance. When no pair exists (P ends at p and Q starts at q) the
+ * single pair (P[p], Q[q]) is compared. Returns 0, GPM_EUSAGE (p or q out of range, w < 1, column
+ * counts differ) or another negative code from decoding. */
 int gpm_stage_seam_cost(const gpm_model_t *m, const gpm_mat_t *P, int p, const gpm_mat_t *Q, int q,
                         int w, double *cost) GPM_RESULT_USED;
 

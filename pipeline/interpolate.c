@@ -149,7 +149,7 @@ void gpm_interp_opts_init(gpm_interp_opts_t *io, const gpm_pipeline_opts_t *o)
     io->lengths30[0] = 10;
     io->lengths30[1] = 20;
     io->lengths30[2] = 30;
-    io->max_candidates = GPM_INTERP_MAX_CANDIDATES;
+    io->max_candidates = o && o->max_candidates > 0 ? o->max_candidates : GPM_INTERP_MAX_CANDIDATES;
 }
 
 /* One planned candidate. */

@@ -7,10 +7,12 @@ void gpm_pipeline_opts_init(gpm_pipeline_opts_t *o)
     o->iters = 300;
     o->balanced = 0;
     gpm_endpoints_opt_default(&o->endpoints);
+    o->endpoints.max_per_pair = 3; /* the few best per pair, as the paper keeps; bounds the graph */
     o->constrain_iters = 200;
     o->constrain_weight = 0; /* 0: the constrain stage picks its documented default */
     o->S = 30;
     o->interp = GPM_INTERP_SLERP;
+    o->max_candidates = 300;
     gpm_mgraph_opt_default(&o->graph);
     gpm_prune_opt_default(&o->prune);
     o->lead_in = 30;
@@ -30,6 +32,7 @@ int gpm_pipeline_opts_check(const gpm_pipeline_opts_t *o)
     if (o->S < 1 || o->S > 10000) return gpm_error(GPM_EUSAGE, "-S must be in [1, 10000], found %d", o->S);
     if (o->interp != GPM_INTERP_SLERP && o->interp != GPM_INTERP_EXPMAP)
         return gpm_error(GPM_EUSAGE, "unknown interpolation %d", (int)o->interp);
+    if (o->max_candidates < 1) return gpm_error(GPM_EUSAGE, "--max-candidates must be >= 1, found %d", o->max_candidates);
     if (o->lead_in < 0 || o->lead_out < 0) return gpm_error(GPM_EUSAGE, "lead-in/out must be >= 0");
     if ((rc = gpm_endpoints_opt_check(&o->endpoints)) < 0) return rc;
     if ((rc = gpm_mgraph_opt_check(&o->graph)) < 0) return rc;

@@ -57,6 +57,8 @@ typedef struct {
     /* interpolate */
     int S;                        /* sample frames before and after each end point [30] */
     gpm_interp_t interp;          /* [GPM_INTERP_SLERP] */
+    int max_candidates;           /* cap on interpolated segments, the nearest to each end point
+                                   * kept; it bounds the graph's size and time [300] */
     /* graph */
     gpm_mgraph_opt_t graph;
     /* prune */

@@ -245,7 +245,20 @@ int gpm_plot_latent(const gpm_model_t *m, const gpm_plot_opts_t *o, gpm_str_t *o
     double W = o->width, H = o->height;
     P.left = 70;
     P.top = 40;
-    P.pw = W - P.left - 220;
+    /* Legend width from its longest label (about 6.4 px per character at 12 px sans-serif). */
+    size_t longest = strlen("interpolated candidates");
+    for (int sq = 0; sq < m->nseq; sq++)
+        if (m->seq[sq].action && strlen(m->seq[sq].action) > longest) longest = strlen(m->seq[sq].action);
+    for (int p = 0; p < m->npaths; p++) {
+        const gpm_model_path_t *Pa = &m->paths[p];
+        size_t l = 28; /* "path N: " + " -> " + " (N nodes)" */
+        if (Pa->from >= 0 && Pa->from < m->nseq && m->seq[Pa->from].action) l += strlen(m->seq[Pa->from].action);
+        if (Pa->to >= 0 && Pa->to < m->nseq && m->seq[Pa->to].action) l += strlen(m->seq[Pa->to].action);
+        if (l > longest) longest = l;
+    }
+    double legend_w = 44 + 6.4 * (double)longest;
+    if (legend_w > W / 2) legend_w = W / 2;
+    P.pw = W - P.left - legend_w - 30;
     P.ph = H - P.top - 60;
     double ru = umax - umin, rv = vmax - vmin;
     if (!(ru > 1e-12)) ru = 1e-12;
@@ -265,7 +278,7 @@ int gpm_plot_latent(const gpm_model_t *m, const gpm_plot_opts_t *o, gpm_str_t *o
     F("<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"%d\" height=\"%d\" viewBox=\"0 0 %d %d\">\n",
       o->width, o->height, o->width, o->height);
     S("<title>gpmgm latent space</title>\n");
-    S("<defs>\n<marker id=\"arrow\" viewBox=\"0 0 10 10\" refX=\"9\" refY=\"5\" markerWidth=\"5\" markerHeight=\"5\" "
+    S("<defs>\n<marker id=\"arrow\" viewBox=\"0 0 10 10\" refX=\"9\" refY=\"5\" markerWidth=\"4\" markerHeight=\"4\" "
       "orient=\"auto\" markerUnits=\"strokeWidth\"><path d=\"M0,0 L10,5 L0,10 z\" fill=\"#000000\"/></marker>\n"
       "<marker id=\"dot\" viewBox=\"0 0 10 10\" refX=\"5\" refY=\"5\" markerWidth=\"3\" markerHeight=\"3\" "
       "markerUnits=\"strokeWidth\"><circle cx=\"5\" cy=\"5\" r=\"4\" fill=\"#ffffff\" stroke=\"#000000\" stroke-width=\"2\"/></marker>\n"
@@ -319,7 +332,9 @@ int gpm_plot_latent(const gpm_model_t *m, const gpm_plot_opts_t *o, gpm_str_t *o
     int anycand = 0;
     for (int c = 0; c < m->ncandidates; c++) anycand |= m->candidates[c].latent.rows > 0;
     if (anycand) {
-        S("<path class=\"candidates\" fill=\"none\" stroke=\"#9a9a9a\" stroke-width=\"0.7\" d=\"");
+        /* Hundreds of candidates would hide the samples unless drawn faint. */
+        F("<path class=\"candidates\" fill=\"none\" stroke=\"#a0a0a0\" stroke-width=\"%s\" stroke-opacity=\"%s\" d=\"",
+          m->ncandidates > 50 ? "0.5" : "1", m->ncandidates > 50 ? "0.45" : "0.9");
         for (int c = 0; c < m->ncandidates; c++)
             for (int r = 0; r < m->candidates[c].latent.rows; r++) {
                 double px, py;
@@ -382,7 +397,9 @@ int gpm_plot_latent(const gpm_model_t *m, const gpm_plot_opts_t *o, gpm_str_t *o
     N(lx - 8);
     S("\" y=\"");
     N(ly - 8);
-    S("\" width=\"200\" height=\"");
+    S("\" width=\"");
+    N(legend_w);
+    S("\" height=\"");
     N(lines * 18 + 10);
     S("\" fill=\"#ffffff\" stroke=\"#888888\" stroke-width=\"0.8\"/>\n");
     for (int a = 0; a < nact; a++, ly += 18) {
@@ -454,6 +471,7 @@ int gpm_plot_strip(const gpm_model_t *m, int path, const gpm_plot_opts_t *o, gpm
     int rc = 0, nact = 0, *act = NULL, *seg = NULL, *row = NULL, *kind = NULL;
     const char **names = NULL;
     double *pose = NULL, *wpos = NULL, *wrot = NULL, *pts = NULL;
+    unsigned char *far = NULL;
     gpm_mat_t R = GPM_MAT_INIT;
     gpm_clip_t *clip = NULL;
     if (!o) {
@@ -535,14 +553,30 @@ int gpm_plot_strip(const gpm_model_t *m, int path, const gpm_plot_opts_t *o, gpm
             }
         }
     }
+    /* The side of the body away from the viewer (positive lateral in the rest pose) is drawn
+     * faded, so that crossing limbs stay readable. */
+    {
+        double *rest = gpm_malloc((size_t)sk->nchan + 1, sizeof(double));
+        far = gpm_calloc((size_t)sk->njoints, 1);
+        if (!rest || !far) {
+            free(rest);
+            rc = GPM_ENOMEM;
+            goto done;
+        }
+        gpm_skeleton_rest_frame(sk, rest);
+        gpm_skeleton_fk(sk, rest, wpos, NULL);
+        double thr = 0.01 * gpm_skeleton_height(sk);
+        for (int j = 0; j < sk->njoints; j++) far[j] = wpos[3 * j + lat] - wpos[3 * tj + lat] > thr;
+        free(rest);
+    }
     double height = umax - umin;
     if (!(height > 1e-9)) height = 1;
     double sc = o->figure_height / height;
     double slot = (fmax_ - fmin_) * sc + 14;
     if (slot < 30) slot = 30;
     int nfig = (T + o->every - 1) / o->every;
-    double left = 20, top = 50, W = left * 2 + nfig * slot, Hh = top + o->figure_height + 70;
-    if (W < 360) W = 360;
+    double left = 20, top = 60, W = left * 2 + nfig * slot, Hh = top + o->figure_height + 70;
+    if (W < 620) W = 620;
 #undef S
 #undef F
 #define S(str) do { if ((rc = gpm_str_puts(out, str)) < 0) goto done; } while (0)
@@ -561,11 +595,12 @@ int gpm_plot_strip(const gpm_model_t *m, int path, const gpm_plot_opts_t *o, gpm
     S("\" height=\"");
     N(Hh);
     S("\" fill=\"#ffffff\"/>\n");
-    F("<text x=\"20\" y=\"24\" font-family=\"sans-serif\" font-size=\"15\">path %d: ", path);
+    F("<text x=\"20\" y=\"20\" font-family=\"sans-serif\" font-size=\"15\">path %d: ", path);
     E(Pa->from >= 0 && Pa->from < m->nseq ? m->seq[Pa->from].action : "?");
     S(" -&gt; ");
     E(Pa->to >= 0 && Pa->to < m->nseq ? m->seq[Pa->to].action : "?");
-    F(" (rank %d, %d transition frames; %d source and %d target frames around it; every %d-th frame, side view)</text>\n",
+    F(" (rank %d)</text>\n<text x=\"20\" y=\"36\" font-family=\"sans-serif\" font-size=\"11\">%d path frames, "
+      "%d source and %d target frames around them; every %d frames; side view</text>\n",
       Pa->rank, n, before, after, o->every);
     /* Ground line at the lowest drawn joint. */
     double ground = top + o->figure_height;
@@ -606,20 +641,24 @@ int gpm_plot_strip(const gpm_model_t *m, int path, const gpm_plot_opts_t *o, gpm
         }
         prev_t = t;
         const char *col = kind[t] == 1 ? "#000000" : colour(act[kind[t] == 0 ? fseg : lseg]);
-        F("<path class=\"pose\" data-frame=\"%d\" fill=\"none\" stroke=\"%s\" stroke-width=\"2\" stroke-linecap=\"round\" d=\"",
-          t - before, col);
-        int firstseg = 1;
-        for (int j = 0; j < sk->njoints; j++) {
-            int pj = sk->joints[j].parent;
-            if (pj < 0) continue;
-            const double *a = pts + ((size_t)t * sk->njoints + pj) * 2, *b = pts + ((size_t)t * sk->njoints + j) * 2;
-            S(firstseg ? "M" : " M");
-            XY(cx + a[0] * sc, ground - (a[1] - umin) * sc);
-            S(" L");
-            XY(cx + b[0] * sc, ground - (b[1] - umin) * sc);
-            firstseg = 0;
+        for (int side = 1; side >= 0; side--) {
+            F("<path class=\"%s\" data-frame=\"%d\" fill=\"none\" stroke=\"%s\" stroke-width=\"2\" "
+              "stroke-linecap=\"round\"%s d=\"", side ? "pose-far" : "pose", t - before, col,
+              side ? " stroke-opacity=\"0.4\"" : "");
+            int firstseg = 1;
+            for (int j = 0; j < sk->njoints; j++) {
+                int pj = sk->joints[j].parent;
+                if (pj < 0 || far[j] != side) continue;
+                const double *a = pts + ((size_t)t * sk->njoints + pj) * 2, *b = pts + ((size_t)t * sk->njoints + j) * 2;
+                S(firstseg ? "M" : " M");
+                XY(cx + a[0] * sc, ground - (a[1] - umin) * sc);
+                S(" L");
+                XY(cx + b[0] * sc, ground - (b[1] - umin) * sc);
+                firstseg = 0;
+            }
+            S("\"/>\n");
         }
-        S("\"/>\n<text x=\"");
+        S("<text x=\"");
         N(cx);
         S("\" y=\"");
         N(ground + 18);
@@ -628,7 +667,7 @@ int gpm_plot_strip(const gpm_model_t *m, int path, const gpm_plot_opts_t *o, gpm
     S("<text x=\"20\" y=\"");
     N(Hh - 12);
     S("\" font-family=\"sans-serif\" font-size=\"11\">frame numbers relative to the first transition frame; "
-      "coloured: source / target clip frames, black: transition frames; red dashes: seams</text>\n");
+      "coloured: source / target clip frames, black: transition frames, faded: far side; red dashes: seams</text>\n");
     S("</svg>\n");
     rc = 0;
 #undef S
@@ -646,6 +685,7 @@ done:
     free(wpos);
     free(wrot);
     free(pts);
+    free(far);
     gpm_mat_destroy(&R);
     gpm_clip_destroy(clip);
     return rc;

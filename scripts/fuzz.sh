@@ -90,17 +90,18 @@ fuzz_$n: SKIPPED (not built: its reader is not written yet)"
 
     # 1. regression inputs: each one alone, with the hang limit
     nreg=0 regfail=""
-    for f in tests/fuzz/regress/$n/*; do
+    : >"$log.regress"
+    for f in "tests/fuzz/regress/$n"/*; do
         [ -f "$f" ] || continue
         nreg=$((nreg + 1))
-        if ! "$bin" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=1024 "$f" >"$log.regress" 2>&1; then
+        if ! "$bin" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=1024 "$f" >>"$log.regress" 2>&1; then
             regfail="$regfail $f"
         fi
     done
     if [ -n "$regfail" ]; then
         status=1
         summary="$summary
-fuzz_$n: REGRESSION still failing ($nreg saved inputs):$regfail"
+fuzz_$n: REGRESSION still failing ($nreg saved inputs, log $log.regress):$regfail"
     fi
 
     # 2. fuzz

@@ -19,8 +19,8 @@ static void usage(FILE *fp)
     gpm_gpdm_opts_init(&d);
     fprintf(fp,
             "Usage: gpmgm fit --matrix Y.txt [options] -o MODEL.xml\n"
-            "       gpmgm fit --action LABEL CLIP... [--action LABEL CLIP...]... [options] -o MODEL.xml\n"
-            "       (the clip form: see 'gpmgm help build' for its options)\n\n"
+            "       gpmgm fit (--action LABEL CLIP... [--action ...] | --actions FILE) [options] -o MODEL.xml\n"
+            "       (the clip form, the pipeline's first stage: see 'gpmgm help build' for its options)\n\n"
             "Fit a Gaussian Process Dynamical Model (MAP, L-BFGS) to the rows of a plain-text matrix\n"
             "(one frame per line, blank-separated numbers, '#' comment lines). The columns are centred\n"
             "here; their means are stored in the model's layout, the raw rows as Y. Prints\n"

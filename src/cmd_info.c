@@ -2,7 +2,11 @@
 #include <stdio.h>
 #include <string.h>
 
+#include <stdlib.h>
+
 #include "cli.h"
+#include "fileio.h"
+#include "strbuf.h"
 #include "commands.h"
 #include "mocap.h"
 #include "mocap_opts.h"
@@ -15,7 +19,9 @@ static void usage(FILE *fp)
             "Usage: gpmgm info [options] CLIP...\n\n"
             "Print each clip's skeleton (joints, channels), frames, frame rate, duration, length\n"
             "unit and up axis. CLIP is PATH[:FIRST-LAST] (1-based, inclusive), BVH or AMC, .gz ok.\n\n"
-            "Options:\n");
+            "Options:\n"
+            "      --positions FILE  also write every joint's world position per frame (forward\n"
+            "                        kinematics) as TSV: frame, joint, x, y, z (one clip only)\n");
     gpm_mocap_opts_help(fp, &d);
     fprintf(fp, "  -h, --help          this help\n");
 }
@@ -59,11 +65,32 @@ static void print_info(const char *spec, const gpm_clip_t *c)
     else printf("height\t%.6g units (rest pose)\n", h);
 }
 
+/* World joint positions of every frame, for checks against other tools (make check-blender). */
+static int write_positions(const char *path, const gpm_clip_t *c)
+{
+    const gpm_skeleton_t *s = c->skel;
+    gpm_str_t out = GPM_STR_INIT;
+    double *pos = gpm_malloc((size_t)s->njoints * 3, sizeof(double));
+    int rc = pos ? gpm_str_puts(&out, "frame\tjoint\tx\ty\tz\n") : GPM_ENOMEM;
+    for (int f = 0; rc == 0 && f < c->nframes; f++) {
+        gpm_skeleton_fk(s, c->data + (size_t)f * (size_t)s->nchan, pos, NULL);
+        for (int j = 0; rc == 0 && j < s->njoints; j++)
+            rc = gpm_str_printf(&out, "%d\t%s\t%.9g\t%.9g\t%.9g\n", f + 1, s->joints[j].name, pos[3 * j],
+                                pos[3 * j + 1], pos[3 * j + 2]);
+    }
+    if (rc == 0) rc = gpm_file_save(path, out.s, out.l);
+    gpm_str_free(&out);
+    free(pos);
+    return rc;
+}
+
 int gpm_cmd_info(int argc, char **argv)
 {
-    static const struct option longopts[] = {GPM_MOCAP_LONGOPTS, {"help", no_argument, NULL, 'h'}, {NULL, 0, NULL, 0}};
+    static const struct option longopts[] = {GPM_MOCAP_LONGOPTS, {"positions", required_argument, NULL, 3201},
+                                             {"help", no_argument, NULL, 'h'}, {NULL, 0, NULL, 0}};
+    const char *positions = NULL;
     gpm_mocap_opts_t mo;
-    int c, status = GPM_EXIT_OK;
+    int c, rc, status = GPM_EXIT_OK;
 
     gpm_mocap_opts_init(&mo);
     optind = 1;
@@ -75,18 +102,24 @@ int gpm_cmd_info(int argc, char **argv)
             usage(stdout);
             return GPM_EXIT_OK;
         }
+        if (c == 3201) {
+            positions = optarg;
+            continue;
+        }
         return gpm_cli_usage("info", "unknown option");
     }
     if (optind >= argc) return gpm_cli_usage("info", "expected at least one clip");
+    if (positions && argc - optind != 1) return gpm_cli_usage("info", "--positions takes exactly one clip");
     for (int i = optind; i < argc; i++) {
         gpm_clip_t *clip = NULL;
-        int rc = gpm_mocap_read(argv[i], &mo, &clip);
+        rc = gpm_mocap_read(argv[i], &mo, &clip);
         if (rc < 0) {
             status = gpm_cli_fail("info", rc);
             continue;
         }
         if (i > optind) printf("\n");
         print_info(argv[i], clip);
+        if (positions && (rc = write_positions(positions, clip)) < 0) status = gpm_cli_fail("info", rc);
         gpm_clip_destroy(clip);
     }
     return status;

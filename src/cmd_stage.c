@@ -18,56 +18,7 @@
 #include "textscan.h"
 #include "version.h"
 
-/* Stages whose function is linked into this build. A stage written concurrently by another helper
- * is switched off here until its function exists, so this file always links; a command whose
- * stage is off reports that and exits 1. */
-#define HAVE_STAGE_FIT 1
-#define HAVE_STAGE_ENDPOINTS 1
-#define HAVE_STAGE_CONSTRAIN 1
-#define HAVE_STAGE_INTERPOLATE 1
-#define HAVE_STAGE_PROJECT 1
-#define HAVE_STAGE_GRAPH 1
-#define HAVE_STAGE_PRUNE 1
-#define HAVE_STAGE_REFIT 0
-#define HAVE_STAGE_EXPORT 1
-
 typedef int (*stage_fn)(gpm_model_t *m, const gpm_pipeline_opts_t *o);
-
-#if HAVE_STAGE_ENDPOINTS
-#define FN_ENDPOINTS gpm_stage_endpoints
-#else
-#define FN_ENDPOINTS NULL
-#endif
-#if HAVE_STAGE_CONSTRAIN
-#define FN_CONSTRAIN gpm_stage_constrain
-#else
-#define FN_CONSTRAIN NULL
-#endif
-#if HAVE_STAGE_INTERPOLATE
-#define FN_INTERPOLATE gpm_stage_interpolate
-#else
-#define FN_INTERPOLATE NULL
-#endif
-#if HAVE_STAGE_PROJECT
-#define FN_PROJECT gpm_stage_project
-#else
-#define FN_PROJECT NULL
-#endif
-#if HAVE_STAGE_GRAPH
-#define FN_GRAPH gpm_stage_graph
-#else
-#define FN_GRAPH NULL
-#endif
-#if HAVE_STAGE_PRUNE
-#define FN_PRUNE gpm_stage_prune
-#else
-#define FN_PRUNE NULL
-#endif
-#if HAVE_STAGE_REFIT
-#define FN_REFIT gpm_stage_refit
-#else
-#define FN_REFIT NULL
-#endif
 
 /* One bit per stage, in pipeline order; an option's `used` mask says which stages read it. */
 enum {
@@ -81,31 +32,30 @@ enum {
 typedef struct {
     const char *name;  /* command and stage name */
     unsigned bit;
-    stage_fn fn;       /* model -> model stages; NULL for fit/export or a stage not in the build */
-    int available;
+    stage_fn fn;       /* model -> model stages; NULL for fit and export */
     const char *what;  /* one paragraph for --help */
 } stage_t;
 
 static const stage_t stages[NSTAGES] = {
-    {"fit", U_FIT, NULL, HAVE_STAGE_FIT,
+    {"fit", U_FIT, NULL,
      "Fit one GPDM to all clips together, grouped by action (pipeline/fit.c)."},
-    {"endpoints", U_ENDPOINTS, FN_ENDPOINTS, HAVE_STAGE_ENDPOINTS,
+    {"endpoints", U_ENDPOINTS, gpm_stage_endpoints,
      "Find transition end points: local minima of the latent position + velocity distance of\n"
      "eq. (1) over frame pairs of different actions."},
-    {"constrain", U_CONSTRAIN, FN_CONSTRAIN, HAVE_STAGE_CONSTRAIN,
+    {"constrain", U_CONSTRAIN, gpm_stage_constrain,
      "Refit the GPDM with a topological prior pulling each end-point pair together."},
-    {"interpolate", U_INTERPOLATE, FN_INTERPOLATE, HAVE_STAGE_INTERPOLATE,
+    {"interpolate", U_INTERPOLATE, gpm_stage_interpolate,
      "Blend candidate transition segments around each end-point pair (S frames either side)."},
-    {"project", U_PROJECT, FN_PROJECT, HAVE_STAGE_PROJECT,
+    {"project", U_PROJECT, gpm_stage_project,
      "Map the candidate poses to latent points with the inverse mapping f_O^-1."},
-    {"graph", U_GRAPH, FN_GRAPH, HAVE_STAGE_GRAPH,
+    {"graph", U_GRAPH, gpm_stage_graph,
      "Build the latent motion graph of eq. (2) and search the cheapest paths between sample poses\n"
      "of different actions."},
-    {"prune", U_PRUNE, FN_PRUNE, HAVE_STAGE_PRUNE,
+    {"prune", U_PRUNE, gpm_stage_prune,
      "Keep the N^p cheapest paths per ordered action pair."},
-    {"refit", U_REFIT, FN_REFIT, HAVE_STAGE_REFIT,
+    {"refit", U_REFIT, gpm_stage_refit,
      "Recompute the mappings f_O and f_D with the kept transition points added (sample X fixed)."},
-    {"export", U_EXPORT, NULL, HAVE_STAGE_EXPORT,
+    {"export", U_EXPORT, NULL,
      "Write one BVH per kept path into DIR (named FROM-TO-K.bvh) and, last, the index file\n"
      "(the make target)."},
 };
@@ -115,7 +65,7 @@ static const stage_t stages[NSTAGES] = {
 enum {
     O_METHOD = 3001, O_FPS, O_ITERS, O_BALANCED, O_MINSEP, O_MAXPP, O_MAXCELLS, O_CITERS, O_CWEIGHT,
     O_SAMPLES, O_INTERP, O_KNN, O_RADIUS, O_WD, O_WA, O_WL, O_MAXJ, O_NP, O_DISTINCT, O_LEADIN,
-    O_LEADOUT,
+    O_LEADOUT, O_MAXCAND,
     /* structural options, accepted only where they make sense */
     O_ACTION = 3101, O_ACTIONS, O_INDEX, O_DIR = 'd'
 };
@@ -146,6 +96,8 @@ static const popt_t popts[] = {
     {"samples", required_argument, O_SAMPLES, "N", U_INTERPOLATE | U_PROJECT | U_GRAPH,
      "-S N: sample frames before and after each end point"},
     {"interp", required_argument, O_INTERP, "I", U_INTERPOLATE, "pose blending: slerp or expmap"},
+    {"max-candidates", required_argument, O_MAXCAND, "N", U_INTERPOLATE,
+     "cap on candidate segments (the nearest to each end point kept); bounds the graph"},
     {"k-nearest", required_argument, O_KNN, "N", U_GRAPH, "graph neighbours per latent point; 0 = use --radius"},
     {"radius", required_argument, O_RADIUS, "R", U_GRAPH, "neighbourhood radius when --k-nearest is 0"},
     {"w-length", required_argument, O_WD, "W", U_GRAPH, "weight of the segment-length term of eq. (2)"},
@@ -180,6 +132,7 @@ static void default_text(int id, const gpm_pipeline_opts_t *d, char *buf, size_t
     case O_CWEIGHT: snprintf(buf, n, "%g", d->constrain_weight); break;
     case O_SAMPLES: snprintf(buf, n, "%d", d->S); break;
     case O_INTERP: snprintf(buf, n, "%s", d->interp == GPM_INTERP_EXPMAP ? "expmap" : "slerp"); break;
+    case O_MAXCAND: snprintf(buf, n, "%d", d->max_candidates); break;
     case O_KNN: snprintf(buf, n, "%d", d->graph.k_nearest); break;
     case O_RADIUS: snprintf(buf, n, "%g", d->graph.radius); break;
     case O_WD: snprintf(buf, n, "%g", d->graph.w_d); break;
@@ -262,6 +215,7 @@ static int pipeline_opt(const char *cmd, int c, const char *arg, gpm_pipeline_op
             return -1;
         }
         return 1;
+    case O_MAXCAND: return int_opt(cmd, "max-candidates", arg, 1, 100000000L, &o->max_candidates);
     case O_KNN: return int_opt(cmd, "k-nearest", arg, 0, 100000, &o->graph.k_nearest);
     case O_RADIUS: return dbl_opt(cmd, "radius", arg, &o->graph.radius);
     case O_WD: return dbl_opt(cmd, "w-length", arg, &o->graph.w_d);
@@ -299,14 +253,6 @@ static const stage_t *stage_named(const char *name)
     for (int i = 0; i < NSTAGES; i++)
         if (strcmp(stages[i].name, name) == 0) return &stages[i];
     return NULL;
-}
-
-static void missing_stages(FILE *fp)
-{
-    int n = 0;
-    for (int i = 0; i < NSTAGES; i++)
-        if (!stages[i].available) fprintf(fp, "%s %s", n++ ? "," : "\nNOTE: stages not in this build:", stages[i].name);
-    if (n) fputc('\n', fp);
 }
 
 static const char clip_help[] =
@@ -377,7 +323,6 @@ static void usage(FILE *fp, const command_t *c, const stage_t *st)
         fputs("      --index FILE          index file of the export [DIR/index.tsv]\n", fp);
     fputs("\nCommon options:\n", fp);
     fputs(GPM_COMMON_HELP, fp);
-    missing_stages(fp);
 }
 
 /* ---- parsed arguments ---------------------------------------------------------------------------- */
@@ -546,7 +491,7 @@ static int parse_args(const command_t *c, const stage_t *st, int argc, char **ar
     const char *cmd = c->name;
     const char *action = NULL;
     int clips_ok = c->kind == K_BUILD || c->kind == K_FIT;
-    int opt, r;
+    int opt, r, since = 0; /* clips since the last --action */
     memset(a, 0, sizeof *a);
     gpm_common_opts_init(&a->co);
     gpm_pipeline_opts_init(&a->po);
@@ -566,7 +511,7 @@ static int parse_args(const command_t *c, const stage_t *st, int argc, char **ar
             if (clips_ok) {
                 if (!action) return gpm_cli_usage(cmd, "clip '%s' comes before any --action LABEL", optarg);
                 if (add_clip(a, action, optarg, strlen(optarg), NULL) < 0) return gpm_cli_fail(cmd, GPM_ENOMEM);
-                if (check_spec(NULL, optarg) < 0) return gpm_cli_fail(cmd, GPM_EIO);
+                since++;
             } else {
                 if (a->input) return gpm_cli_usage(cmd, "one input model expected, found a second: '%s'", optarg);
                 a->input = optarg;
@@ -576,10 +521,9 @@ static int parse_args(const command_t *c, const stage_t *st, int argc, char **ar
             if (!clips_ok) return gpm_cli_usage(cmd, "--action belongs to fit and build");
             if (!label_ok(optarg, strlen(optarg)))
                 return gpm_cli_usage(cmd, "--action expects a label (letters, digits, - _ .), found '%s'", optarg);
-            if (action && a->nclips == 0) return gpm_cli_usage(cmd, "--action %s has no clips", action);
-            if (action && strcmp(a->clips[a->nclips - 1].action, action) != 0)
-                return gpm_cli_usage(cmd, "--action %s has no clips", action);
+            if (action && since == 0) return gpm_cli_usage(cmd, "--action %s has no clips", action);
             action = optarg;
+            since = 0;
             a->have_action = 1;
             break;
         case O_ACTIONS:
@@ -602,7 +546,7 @@ static int parse_args(const command_t *c, const stage_t *st, int argc, char **ar
         if (clips_ok || a->input) return gpm_cli_usage(cmd, "unexpected argument '%s'", argv[optind]);
         a->input = argv[optind];
     }
-    if (action && (a->nclips == 0 || strcmp(a->clips[a->nclips - 1].action, action) != 0))
+    if (action && since == 0)
         return gpm_cli_usage(cmd, "--action %s has no clips", action);
     if (clips_ok) {
         if (a->have_action && a->actions_file) return gpm_cli_usage(cmd, "--action and --actions exclude each other");
@@ -620,6 +564,8 @@ static int parse_args(const command_t *c, const stage_t *st, int argc, char **ar
         return gpm_cli_usage(cmd, "-d: --method gpdm has no transitions to export");
     a->po.seed = a->co.seed;
     if (gpm_pipeline_opts_check(&a->po) < 0) return gpm_cli_usage(cmd, "%s", gpm_last_error());
+    for (int i = 0; i < a->nclips; i++)
+        if ((r = check_spec(NULL, a->clips[i].spec)) < 0) return gpm_cli_fail(cmd, r);
     if (a->actions_file) {
         int rc = read_actions(a, a->actions_file);
         if (rc < 0) return gpm_cli_fail(cmd, rc == GPM_EUSAGE ? GPM_EDATA : rc);
@@ -628,8 +574,11 @@ static int parse_args(const command_t *c, const stage_t *st, int argc, char **ar
     return -1;
 }
 
+/* The options were checked before any stage ran, so a stage refusing its input (a model at the
+ * wrong stage, say) is a data error: exit 1, not 2. */
+static int data_status(int rc) { return rc == GPM_EUSAGE ? GPM_EDATA : rc; }
+
 /* mkdir -p. 0 or GPM_EIO with the message recorded. */
-#if HAVE_STAGE_EXPORT
 static int make_dirs(const char *path)
 {
     char buf[4096];
@@ -648,7 +597,6 @@ static int make_dirs(const char *path)
     if (stat(path, &st) != 0 || !S_ISDIR(st.st_mode)) return gpm_error(GPM_EIO, "'%s' is not a folder", path);
     return 0;
 }
-#endif
 
 /* Provenance of a model this run wrote from clips: the command line and version, or none. */
 static int set_provenance(gpm_model_t *m, const gpm_common_opts_t *co, int fresh)
@@ -675,21 +623,14 @@ static int set_provenance(gpm_model_t *m, const gpm_common_opts_t *co, int fresh
 
 static int run_fit(const args_t *a, gpm_model_t **m)
 {
-#if HAVE_STAGE_FIT
     int rc = gpm_stage_fit(a->clips, a->nclips, &a->mo, &a->po, m);
     if (rc < 0) return rc;
     if ((rc = set_provenance(*m, &a->co, 1)) < 0) gpm_model_destroy(m);
     return rc;
-#else
-    (void)a;
-    *m = NULL;
-    return gpm_error(GPM_EDATA, "stage fit is not in this build");
-#endif
 }
 
 static int run_export(const gpm_model_t *m, const gpm_pipeline_opts_t *o, const char *dir, const char *index)
 {
-#if HAVE_STAGE_EXPORT
     int rc;
     char buf[4096];
     if ((rc = make_dirs(dir)) < 0) return rc;
@@ -699,10 +640,6 @@ static int run_export(const gpm_model_t *m, const gpm_pipeline_opts_t *o, const 
         index = buf;
     }
     return gpm_stage_export(m, o, dir, index);
-#else
-    (void)m, (void)o, (void)dir, (void)index;
-    return gpm_error(GPM_EDATA, "stage export is not in this build");
-#endif
 }
 
 /* endpoints .. refit: model in, stage, model out. */
@@ -722,10 +659,6 @@ static int stage_command(const char *name, int argc, char **argv)
     gpm_model_t *m = NULL;
     double t0 = gpm_wall_seconds();
     if ((rc = gpm_model_load(a.input, &m)) < 0) goto fail;
-    if (!st->fn) {
-        rc = gpm_error(GPM_EDATA, "stage %s is not in this build", name);
-        goto fail;
-    }
     if ((rc = st->fn(m, &a.po)) < 0) goto fail;
     if ((rc = set_provenance(m, &a.co, 0)) < 0) goto fail;
     if ((rc = gpm_model_save(a.co.out, m)) < 0) goto fail;
@@ -736,7 +669,7 @@ static int stage_command(const char *name, int argc, char **argv)
 fail:
     gpm_model_destroy(&m);
     args_free(&a);
-    return gpm_cli_fail(name, rc);
+    return gpm_cli_fail(name, data_status(rc));
 }
 
 int gpm_cmd_endpoints(int argc, char **argv) { return stage_command("endpoints", argc, argv); }
@@ -760,7 +693,7 @@ int gpm_cmd_export(int argc, char **argv)
     if ((rc = gpm_model_load(a.input, &m)) < 0 || (rc = run_export(m, &a.po, a.dir, a.co.out)) < 0) {
         gpm_model_destroy(&m);
         args_free(&a);
-        return gpm_cli_fail("export", rc);
+        return gpm_cli_fail("export", data_status(rc));
     }
     gpm_model_destroy(&m);
     args_free(&a);
@@ -779,7 +712,7 @@ int gpm_cmd_fit_clips(int argc, char **argv)
     if ((rc = run_fit(&a, &m)) < 0 || (rc = gpm_model_save(a.co.out, m)) < 0) {
         gpm_model_destroy(&m);
         args_free(&a);
-        return gpm_cli_fail("fit", rc);
+        return gpm_cli_fail("fit", data_status(rc));
     }
     gpm_model_destroy(&m);
     args_free(&a);
@@ -796,12 +729,6 @@ int gpm_cmd_build(int argc, char **argv)
         return rc;
     }
     int last = a.po.method == GPM_METHOD_GPDM ? 0 : a.dir ? NSTAGES - 1 : NSTAGES - 2;
-    for (int i = 0; i <= last; i++) {
-        if (!stages[i].available) {
-            rc = gpm_error(GPM_EDATA, "stage %s is not in this build", stages[i].name);
-            goto fail;
-        }
-    }
     double w0 = gpm_wall_seconds(), c0 = gpm_cpu_seconds();
     for (int i = 0; i <= last; i++) {
         const stage_t *st = &stages[i];
@@ -814,7 +741,9 @@ int gpm_cmd_build(int argc, char **argv)
             rc = run_export(m, &a.po, a.dir, a.index);
         }
         if (rc < 0) {
-            gpm_error_wrap(rc, "%s", st->name);
+            size_t n = strlen(st->name);
+            const char *msg = gpm_last_error();
+            if (!(strncmp(msg, st->name, n) == 0 && msg[n] == ':')) gpm_error_wrap(rc, "%s", st->name);
             goto fail;
         }
         gpm_log(GPM_LOG_INFO, "build: %-11s done in %.3f s (%.3f s elapsed)", st->name, gpm_wall_seconds() - t,
@@ -831,5 +760,5 @@ int gpm_cmd_build(int argc, char **argv)
 fail:
     gpm_model_destroy(&m);
     args_free(&a);
-    return gpm_cli_fail("build", rc);
+    return gpm_cli_fail("build", data_status(rc));
 }

@@ -4,7 +4,9 @@
 
 int gpm_cmd_diff(int argc, char **argv);
 int gpm_cmd_fit(int argc, char **argv);
+int gpm_cmd_simulate(int argc, char **argv);
 int gpm_cmd_convert(int argc, char **argv);
+int gpm_cmd_features(int argc, char **argv);
 int gpm_cmd_info(int argc, char **argv);
 int gpm_cmd_synth(int argc, char **argv);
 int gpm_cmd_version(int argc, char **argv);

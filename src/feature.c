@@ -160,18 +160,6 @@ static int depth_of(const gpm_skeleton_t *s, int i)
     return d;
 }
 
-static int same_structure(const gpm_skeleton_t *a, const gpm_skeleton_t *b)
-{
-    if (a->njoints != b->njoints || a->nchan != b->nchan || a->up != b->up) return 0;
-    for (int i = 0; i < a->njoints; i++) {
-        const gpm_joint_t *x = &a->joints[i], *y = &b->joints[i];
-        if (x->parent != y->parent || x->nchan != y->nchan || x->euler != y->euler) return 0;
-        for (int c = 0; c < x->nchan; c++)
-            if (x->chan[c] != y->chan[c]) return 0;
-    }
-    return 1;
-}
-
 static int channel_varies(const gpm_clip_t *const *clips, int nclips, int col, double tol)
 {
     double lo = INFINITY, hi = -INFINITY;
@@ -224,12 +212,14 @@ int gpm_layout_build(const gpm_clip_t *const *clips, int nclips, double const_to
     long total = 0;
     for (int k = 0; k < nclips; k++) {
         const gpm_clip_t *c = clips[k];
-        if (!same_structure(s, c->skel))
-            return gpm_error(GPM_EUSAGE, "clip %s: skeleton differs from clip %s",
+        char why[256];
+        /* offsets do not enter the layout, so any difference is allowed there */
+        if (gpm_skeleton_compare(s, c->skel, HUGE_VAL, why, sizeof why))
+            return gpm_error(GPM_EDATA, "clip %s: skeleton differs from clip %s: %s",
                              c->source ? c->source : "(unnamed)",
-                             clips[0]->source ? clips[0]->source : "(unnamed)");
+                             clips[0]->source ? clips[0]->source : "(unnamed)", why);
         if (fabs(c->frame_time - clips[0]->frame_time) > 1e-6 * fabs(clips[0]->frame_time))
-            return gpm_error(GPM_EUSAGE, "clip %s: frame time %g s differs from %g s",
+            return gpm_error(GPM_EDATA, "clip %s: frame time %g s differs from %g s",
                              c->source ? c->source : "(unnamed)", c->frame_time,
                              clips[0]->frame_time);
         total += c->nframes;

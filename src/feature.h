@@ -52,7 +52,7 @@ typedef struct {
  * units / radians) are dropped, and so are the trajectory joint's ancestors' dims (see above);
  * const_tol also decides which position channels "move" for the trajectory joint; mean holds each dim's mean over all frames (for a dropped dim its
  * constant value). frame_time is the clips' common frame time. Returns 0 and fills *out (free
- * with gpm_layout_destroy), GPM_EUSAGE (no clips, no frames, negative tol, skeletons or frame
+ * with gpm_layout_destroy), GPM_EUSAGE (no clips, no frames, negative tol), GPM_EDATA (skeletons or frame
  * times differ by more than 1e-6 relative), GPM_ENOMEM. */
 int gpm_layout_build(const gpm_clip_t *const *clips, int nclips, double const_tol,
                      gpm_layout_t *out) GPM_RESULT_USED;

@@ -282,23 +282,41 @@ static void gather_pairs(const gpm_gpdm_t *m, double *Xin, double *Xout, int M)
     }
 }
 
-/* (pair_gamma/2) sum_k |x_a - x_b|^2 over the constraint pairs, and its gradient. */
+/* (pair_gamma/2) sum_k |x_a - x_b|^2 / s^2 over the constraint pairs, s^2 = (1/N) sum_i |x_i - xbar|^2
+ * the latent spread, and its gradient. Dividing by the spread makes the pull scale-free: without
+ * it the cheapest way to bring pairs together is to shrink the whole latent space, which the
+ * kernels' widths then undo, and every held-out error grows. */
 static int pair_prior(const gpm_gpdm_t *m, double *f, double *grad)
 {
     const int N = m->N, q = m->q;
     if (m->pair_gamma < 0.0 || !isfinite(m->pair_gamma))
         return gpm_error(GPM_EUSAGE, "GPDM: pair prior weight must be >= 0, found %g", m->pair_gamma);
+    double mean[16] = {0}, s2 = 0, d2 = 0;
+    if (q > 16) return gpm_error(GPM_EUSAGE, "GPDM: the pair prior supports q <= 16");
+    for (int c = 0; c < q; c++) {
+        for (int i = 0; i < N; i++) mean[c] += GPM_AT(&m->X, i, c);
+        mean[c] /= N;
+        for (int i = 0; i < N; i++) s2 += (GPM_AT(&m->X, i, c) - mean[c]) * (GPM_AT(&m->X, i, c) - mean[c]);
+    }
+    s2 /= N;
+    if (!(s2 > 0)) return gpm_error(GPM_ENUM, "GPDM: the latent points have no spread");
     for (int k = 0; k < m->npairs; k++) {
         int a = m->pairs[k][0], b = m->pairs[k][1];
         if (a < 0 || a >= N || b < 0 || b >= N) return gpm_error(GPM_EUSAGE, "GPDM: pair %d outside [0, %d)", k, N);
         for (int c = 0; c < q; c++) {
             double d = GPM_AT(&m->X, a, c) - GPM_AT(&m->X, b, c);
-            *f += 0.5 * m->pair_gamma * d * d;
+            d2 += d * d;
             if (grad) {
-                grad[(size_t)c * (size_t)N + (size_t)a] += m->pair_gamma * d;
-                grad[(size_t)c * (size_t)N + (size_t)b] -= m->pair_gamma * d;
+                grad[(size_t)c * (size_t)N + (size_t)a] += m->pair_gamma * d / s2;
+                grad[(size_t)c * (size_t)N + (size_t)b] -= m->pair_gamma * d / s2;
             }
         }
+    }
+    *f += 0.5 * m->pair_gamma * d2 / s2;
+    if (grad) {
+        double g = -m->pair_gamma * d2 / ((double)N * s2 * s2);
+        for (int c = 0; c < q; c++)
+            for (int i = 0; i < N; i++) grad[(size_t)c * (size_t)N + (size_t)i] += g * (GPM_AT(&m->X, i, c) - mean[c]);
     }
     return 0;
 }

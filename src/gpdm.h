@@ -97,8 +97,9 @@ typedef struct {
     double *W;          /* D scales set by the last objective evaluation (owned) */
     const gpm_gpdm_llr_t *topo; /* optional topological prior (borrowed; NULL = plain GPDM) */
     double topo_gamma;  /* its weight gamma (used when topo is set) */
-    int npairs;         /* optional pair prior (pair_gamma/2) sum |x_a - x_b|^2 over these row */
-    const int (*pairs)[2]; /* pairs (borrowed; npairs 0 = none): the constrained fit's pull */
+    int npairs;         /* optional pair prior (pair_gamma/2) sum |x_a - x_b|^2 / s^2 over these row */
+    const int (*pairs)[2]; /* pairs, s^2 the latent spread (borrowed; npairs 0 = none): the
+                           * constrained fit's pull */
     double pair_gamma;
     struct gpm_gpdm_ws *ws; /* evaluation workspace (private) */
 } gpm_gpdm_t;

@@ -268,6 +268,7 @@ struct gpm_mgraph {
     double mu_d, mu_a, mu_l;
     gpm_mgraph_opt_t opt;
     gpm_graph_t *g;  /* states: segments [0, n_seg), sources n_seg + p, sinks n_seg + n_pts + p */
+    const int *group; /* borrowed during the build only: points of different groups >= 0 never link */
 };
 
 void gpm_mgraph_opt_default(gpm_mgraph_opt_t *opt)
@@ -380,6 +381,7 @@ static int make_segments(gpm_mgraph_t *mg, const int *extra, size_t n_extra)
         int cnt = 0, k = mg->opt.k_nearest;
         for (int j = 0; j < n; j++) {
             if (j == i) continue;
+            if (mg->group && mg->group[i] >= 0 && mg->group[j] >= 0 && mg->group[i] != mg->group[j]) continue;
             nbr_t c = {pt_dist(mg, i, j), j};
             if (k == 0) {
                 if (c.d <= mg->opt.radius) nb[cnt++] = c;
@@ -450,11 +452,12 @@ fail:
 int gpm_mgraph_build(gpm_mgraph_t **out, const gpm_mat_t *X, const double *sigma2,
                      const gpm_mgraph_opt_t *opt)
 {
-    return gpm_mgraph_build_extra(out, X, sigma2, opt, NULL, 0);
+    return gpm_mgraph_build_extra(out, X, sigma2, opt, NULL, 0, NULL);
 }
 
 int gpm_mgraph_build_extra(gpm_mgraph_t **out, const gpm_mat_t *X, const double *sigma2,
-                           const gpm_mgraph_opt_t *opt, const int *extra, size_t n_extra)
+                           const gpm_mgraph_opt_t *opt, const int *extra, size_t n_extra,
+                           const int *group)
 {
     int rc;
     *out = NULL;
@@ -490,7 +493,10 @@ int gpm_mgraph_build_extra(gpm_mgraph_t **out, const gpm_mat_t *X, const double 
         for (int d = 0; d < mg->q; d++) mg->x[(size_t)p * (size_t)mg->q + (size_t)d] = GPM_AT(X, p, d);
         mg->L[p] = -expm1(-sigma2[p]); /* 1 - exp(-s^2), accurate for small s^2 */
     }
-    if ((rc = make_segments(mg, extra, n_extra)) < 0) goto fail;
+    mg->group = group;
+    rc = make_segments(mg, extra, n_extra);
+    mg->group = NULL;
+    if (rc < 0) goto fail;
 
     /* pass 1: count junctions and the means of the three terms */
     double sd = 0, sa = 0, sl = 0;

@@ -121,9 +121,14 @@ int gpm_mgraph_build(gpm_mgraph_t **mg, const gpm_mat_t *X, const double *sigma2
  * e < n_extra, of distinct points in [0, M) becomes a segment in both directions whatever the
  * neighbourhood says (e.g. the consecutive points of an interpolated candidate, and its ends to
  * the sample poses it leaves and enters). They count in mu_d, mu_a, mu_l like any segment.
- * extra may be NULL when n_extra is 0. A self-pair (i, i) is GPM_EUSAGE. */
+ * extra may be NULL when n_extra is 0. A self-pair (i, i) is GPM_EUSAGE. group (M values, or
+ * NULL) keeps the neighbourhood apart: two points of different groups >= 0 are never neighbours
+ * (extra segments still join them), points of group -1 may neighbour anything. The pipeline gives
+ * each action's samples its own group, so a transition has to pass through interpolated points
+ * instead of jumping straight between the actions. */
 int gpm_mgraph_build_extra(gpm_mgraph_t **mg, const gpm_mat_t *X, const double *sigma2,
-                           const gpm_mgraph_opt_t *opt, const int *extra, size_t n_extra)
+                           const gpm_mgraph_opt_t *opt, const int *extra, size_t n_extra,
+                           const int *group)
     GPM_RESULT_USED;
 /* Accepts NULL. */
 void gpm_mgraph_destroy(gpm_mgraph_t *mg);

@@ -9,8 +9,10 @@
 static const gpm_cmd_t commands[] = {
     {"diff", gpm_cmd_diff, "compare two model files: first differing element beyond a tolerance", "Model"},
     {"fit", gpm_cmd_fit, "fit a GPDM (latent points, kernels) to a matrix of observations", "Model"},
+    {"simulate", gpm_cmd_simulate, "roll the learned dynamics out from a frame and write the motion as BVH", "Model"},
     {"info", gpm_cmd_info, "skeleton, frames, frame rate, units and up axis of clips", "Mocap"},
     {"convert", gpm_cmd_convert, "BVH or ASF/AMC to BVH: rotation order, frame rate, scale", "Mocap"},
+    {"features", gpm_cmd_features, "the exp-map feature matrix of clips as text, and back to BVH", "Mocap"},
     {"synth", gpm_cmd_synth, "write the project's own example walk and jog clips", "Mocap"},
     {"build", gpm_cmd_build, "all stages in memory: clips to model and transition BVHs", "Pipeline"},
     {"endpoints", gpm_cmd_endpoints, "stage: transition end points between actions (eq. 1)", "Pipeline"},

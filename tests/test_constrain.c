@@ -69,6 +69,8 @@ static void test_constrain_criterion(void **state)
     gpm_pipeline_opts_t o;
     gpm_pipeline_opts_init(&o);
     o.iters = 100;
+    /* the synth clips need a stronger pull than the default (tuned on CMU 09, see test_simulate) */
+    o.constrain_weight = 1e4;
     gpm_model_t *m = NULL;
     assert_int_equal(gpm_stage_fit_clips((const gpm_clip_t *const *)clips, actions, 2, &o, &m), 0);
     add_endpoints(m);

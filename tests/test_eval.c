@@ -16,6 +16,7 @@
 #include "feature.h"
 #include "fileio.h"
 #include "model.h"
+#include "pipeline.h"
 #include "synth.h"
 
 /* ---- fixture: two sequences cut from one synth walk, plus one hand-made transition ------------ */
@@ -84,12 +85,15 @@ static gpm_model_t *base_model(const gpm_clip_t *a, const gpm_clip_t *b, const c
 
 /* Add one candidate (poses: L x D, latent interpolated between the rows the path joins) and one
  * kept path: sample rows pre[0..npre), the candidate, sample rows post[0..npost). Stage PRUNED. */
-static void add_transition(gpm_model_t *m, const gpm_mat_t *poses, const int *pre, int npre, const int *post, int npost)
+static void add_transition(gpm_model_t *m, const gpm_mat_t *poses, const int *pre, int npre, const int *post, int npost,
+                           int blend_row)
 {
     int L = poses->rows, N = m->X.rows;
     m->nendpoints = 1;
     m->endpoints = calloc(1, sizeof *m->endpoints);
-    m->endpoints[0] = (gpm_model_endpoint_t){0, pre[npre - 1] - m->seq[0].start, 1, post[0] - m->seq[1].start, 1.0};
+    /* The candidate "blends" rows blend_row.. of sequence 1 with themselves (interpolate.h's frame
+     * rule with da = 0, db = 0), i.e. it copies them; foot contact labels follow from that. */
+    m->endpoints[0] = (gpm_model_endpoint_t){1, blend_row, 1, blend_row + L - 1, 1.0};
     m->ncandidates = 1;
     m->candidates = calloc(1, sizeof *m->candidates);
     gpm_model_candidate_t *C = &m->candidates[0];
@@ -131,24 +135,67 @@ static void range(int *v, int first, int n)
     for (int k = 0; k < n; k++) v[k] = first + k;
 }
 
-/* The walk split in two sequences "walk" (frames 0..59) and "walk2" (60..119): a transition made
- * of walk2's own first frames continues the motion exactly. */
-static gpm_model_t *split_walk(void)
+/* Channel `ch` of joint `name` in frame t. */
+static double *chan(gpm_clip_t *c, int t, const char *name, gpm_chan_t ch)
 {
-    gpm_clip_t *w = synth(GPM_SYNTH_WALK, 1);
-    assert_true(w->nframes >= 120);
-    gpm_clip_t *a = cut(w, 0, 60), *b = cut(w, 60, 60);
-    gpm_model_t *m = base_model(a, b, "walk", "walk2");
-    gpm_clip_destroy(w);
+    int j = gpm_skeleton_find(c->skel, name);
+    assert_true(j >= 0);
+    const gpm_joint_t *J = &c->skel->joints[j];
+    for (int k = 0; k < J->nchan; k++)
+        if (J->chan[k] == ch) return c->data + (size_t)t * c->skel->nchan + J->chan0 + k;
+    fail_msg("joint %s has no channel %d", name, (int)ch);
+    return NULL;
+}
+
+/* Marching in place on the synth skeleton: each leg lifts during half a cycle and stands still
+ * (straight, at its lowest) during the other half, so a foot is planted half of the time; the
+ * pelvis sways 1 cm sideways and drifts a little forward, so planted feet move slowly. (The synth
+ * walk itself never plants a foot: its feet are lowest when they swing fastest.) */
+static gpm_clip_t *march(int n)
+{
+    gpm_skeleton_t *sk = gpm_synth_skeleton();
+    assert_non_null(sk);
+    gpm_clip_t *c = gpm_clip_init(sk, n, 1.0 / 30);
+    assert_non_null(c);
+    double w = 2 * M_PI / 30;
+    for (int t = 0; t < n; t++) {
+        gpm_skeleton_rest_frame(c->skel, c->data + (size_t)t * c->skel->nchan);
+        double l = fmax(0, sin(w * t)), r = fmax(0, -sin(w * t));
+        *chan(c, t, "LeftUpLeg", GPM_CH_XROT) = -0.9 * l * l * (1 + 0.05 * sin(0.37 * t));
+        *chan(c, t, "LeftLeg", GPM_CH_XROT) = 1.4 * l * l;
+        *chan(c, t, "RightUpLeg", GPM_CH_XROT) = -0.9 * r * r * (1 + 0.05 * sin(0.41 * t));
+        *chan(c, t, "RightLeg", GPM_CH_XROT) = 1.4 * r * r;
+        *chan(c, t, "LeftArm", GPM_CH_ZROT) = -1.2 + 0.3 * sin(w * t);
+        /* not quite periodic, so that no frame repeats another exactly */
+        *chan(c, t, "LeftArm", GPM_CH_XROT) = 0.4 * cos(w * t) * (1 + 0.1 * sin(0.29 * t));
+        *chan(c, t, "LeftArm", GPM_CH_YROT) = 0.3 * sin(2 * w * t) * (1 + 0.1 * cos(0.23 * t));
+        *chan(c, t, "RightArm", GPM_CH_ZROT) = 1.2 + 0.3 * sin(w * t);
+        *chan(c, t, "Spine", GPM_CH_YROT) = 0.1 * sin(w * t);
+        *chan(c, t, "Hips", GPM_CH_XPOS) += sin(w * t);
+        *chan(c, t, "Hips", GPM_CH_ZPOS) += 0.02 * t + 0.2 * sin(0.5 * w * t);
+    }
+    return c;
+}
+
+/* Clip c split in two sequences la (frames 0..59) and lb (60..119): a transition made of lb's own
+ * first frames continues the motion exactly. */
+static gpm_model_t *split_clip(gpm_clip_t *c, const char *la, const char *lb)
+{
+    assert_true(c->nframes >= 120);
+    gpm_clip_t *a = cut(c, 0, 60), *b = cut(c, 60, 60);
+    gpm_model_t *m = base_model(a, b, la, lb);
+    gpm_clip_destroy(c);
     gpm_clip_destroy(a);
     gpm_clip_destroy(b);
     return m;
 }
 
-/* The smooth transition: walk rows 50..59, copies of walk2 rows 0..9, walk2 rows 10..15. */
-static gpm_model_t *smooth_model(void (*edit)(gpm_model_t *, gpm_mat_t *))
+static gpm_model_t *split_walk(void) { return split_clip(synth(GPM_SYNTH_WALK, 1), "walk", "walk2"); }
+
+/* The smooth transition: rows 50..59 of the first sequence, copies of the second's rows 0..9,
+ * then its rows 10..15. */
+static gpm_model_t *smooth_on(gpm_model_t *m, void (*edit)(gpm_model_t *, gpm_mat_t *))
 {
-    gpm_model_t *m = split_walk();
     int pre[10], mid[10], post[6];
     range(pre, 50, 10);
     range(mid, 60, 10);
@@ -156,10 +203,12 @@ static gpm_model_t *smooth_model(void (*edit)(gpm_model_t *, gpm_mat_t *))
     gpm_mat_t P;
     rows_of(m, mid, 10, &P);
     if (edit) edit(m, &P);
-    add_transition(m, &P, pre, 10, post, 6);
+    add_transition(m, &P, pre, 10, post, 6, 0);
     gpm_mat_destroy(&P);
     return m;
 }
+
+static gpm_model_t *smooth_model(void (*edit)(gpm_model_t *, gpm_mat_t *)) { return smooth_on(split_walk(), edit); }
 
 static gpm_eval_t *run(const gpm_model_t *m)
 {
@@ -196,7 +245,7 @@ static void test_plaus_heldout_copies_is_one(void **state)
     int pre[2] = {48, 49}, post[2] = {100, 101};
     gpm_mat_t P;
     rows_of(m, held, nh, &P);
-    add_transition(m, &P, pre, 2, post, 2);
+    add_transition(m, &P, pre, 2, post, 2, 0);
     gpm_eval_t *e = run(m);
     printf("held-out copies: plaus_all %.6f 3dof %.6f 1dof %.6f over %d joints\n", e->plaus_all, e->plaus_3dof,
            e->plaus_1dof, e->njoints);
@@ -222,7 +271,11 @@ static void test_plaus_training_copies_near_one(void **state)
     printf("training copies: plaus_all %.4f 3dof %.4f 1dof %.4f seam_vel %.3f seam_acc %.3f inner_vel %.3f\n",
            e->plaus_all, e->plaus_3dof, e->plaus_1dof, e->seam_vel_ratio, e->seam_acc_ratio, e->inner_vel_ratio);
     /* Copies of training frames score at least as well as held-out frames, and not by much more. */
-    assert_true(e->plaus_all >= 0.99 && e->plaus_all < 1.3);
+    /* Copies of training frames score ~1 (posterior variance ~ the noise), held-out frames less:
+     * the ratio is 1 / (held-out mean score), at least 1 and below e. */
+    assert_true(e->plaus_all >= 0.99 && e->plaus_all < exp(1));
+    for (int i = 0; i < e->njoints; i++)
+        if (!isnan(e->joints[i].trans_mean)) assert_true(e->joints[i].trans_mean > 0.9);
     assert_int_equal(e->npaths, 1);
     assert_int_equal(e->paths[0].ntrans, 10);
     assert_int_equal(e->paths[0].nnodes, 26);
@@ -233,13 +286,16 @@ static void test_plaus_training_copies_near_one(void **state)
     int n3 = 0, n1 = 0;
     for (int i = 0; i < e->njoints; i++) {
         const char *name = m->skel->joints[e->joints[i].joint].name;
-        if (strcmp(name, "LeftUpLeg") == 0 || strcmp(name, "RightUpLeg") == 0) assert_int_equal(e->joints[i].dof, 3);
+        printf(" %s:%d", name, e->joints[i].dof);
+        /* BVH: rotation channels that vary. The synth knees are hinges, the spine bends and twists. */
+        if (strcmp(name, "LeftLeg") == 0 || strcmp(name, "RightLeg") == 0) assert_int_equal(e->joints[i].dof, 1);
+        if (strcmp(name, "Spine") == 0) assert_int_equal(e->joints[i].dof, 2);
         n3 += e->joints[i].dof == 3;
         n1 += e->joints[i].dof == 1;
     }
-    printf("dof groups: %d 3-dof, %d 1-dof joints\n", n3, n1);
-    assert_true(n3 > 0);
-    assert_false(isnan(e->plaus_3dof));
+    printf("\ndof groups: %d 3-dof, %d 1-dof joints\n", n3, n1);
+    assert_true(n1 > 0);
+    assert_false(isnan(e->plaus_1dof));
     /* A transition that continues the clip exactly: seams like any source step. */
     assert_int_equal(e->paths[0].nseams, 2);
     assert_true(e->seam_vel_ratio <= 1.5);
@@ -309,7 +365,7 @@ static void test_seam_jump_fails(void **state)
     range(post, 60 + best, 6);
     gpm_mat_t P;
     rows_of(m, mid, 10, &P);
-    add_transition(m, &P, pre, 10, post, 6);
+    add_transition(m, &P, pre, 10, post, 6, 0);
     gpm_eval_t *e = run(m);
     printf("seam jump to walk2 row %d: seam_vel %.3f seam_acc %.3f inner_vel %.3f, fails %d\n", best,
            e->seam_vel_ratio, e->seam_acc_ratio, e->inner_vel_ratio, e->smooth_fail);
@@ -335,24 +391,42 @@ static void slide(gpm_model_t *m, gpm_mat_t *P)
 static void test_foot_sliding(void **state)
 {
     (void)state;
-    gpm_model_t *ok = smooth_model(NULL), *sl = smooth_model(slide);
+    gpm_model_t *ok = smooth_on(split_clip(march(120), "march", "march2"), NULL);
+    gpm_model_t *sl = smooth_on(split_clip(march(120), "march", "march2"), slide);
     gpm_eval_t *eo = run(ok), *es = run(sl);
-    printf("foot sliding: source contact speed %.4f, clean seams %.4f (ratio %.3f), sliding seams %.4f (ratio %.3f)\n",
-           eo->source_contact_speed, eo->seam_contact_speed, eo->foot_slide_ratio, es->seam_contact_speed,
-           es->foot_slide_ratio);
+    printf("foot sliding: source contact speed %.4f, clean seams %.4f (ratio %.3f, %d steps), sliding seams %.4f "
+           "(ratio %.3f, %d steps)\n", eo->source_contact_speed, eo->seam_contact_speed, eo->foot_slide_ratio,
+           eo->paths[0].foot_steps, es->seam_contact_speed, es->foot_slide_ratio, es->paths[0].foot_steps);
     assert_int_equal(eo->nfeet, 2);
     assert_string_equal(ok->skel->joints[eo->feet[0]].name, "LeftFoot");
     assert_false(isnan(eo->foot_slide_ratio));
     assert_false(isnan(es->foot_slide_ratio));
     assert_true(eo->source_contact_speed > 0);
-    assert_true(es->foot_slide_ratio > 2 * eo->foot_slide_ratio);
-    assert_true(es->foot_slide_ratio > 3);
-    /* sliding does not change joint rotations: plausibility and smoothness are unaffected */
+    /* a clean transition plants its feet like the source; the sliding one moves them ~6 cm/frame */
+    assert_true(eo->foot_slide_ratio < 2);
+    assert_true(es->foot_slide_ratio > 5 * eo->foot_slide_ratio);
+    assert_true(es->seam_contact_speed > 3);
+    /* the marching left shoulder moves in three axes, the right one in one, knees are hinges */
+    for (int i = 0; i < eo->njoints; i++) {
+        const char *name = ok->skel->joints[eo->joints[i].joint].name;
+        if (strcmp(name, "LeftArm") == 0) assert_int_equal(eo->joints[i].dof, 3);
+        if (strcmp(name, "RightArm") == 0 || strcmp(name, "LeftLeg") == 0) assert_int_equal(eo->joints[i].dof, 1);
+    }
+    assert_false(isnan(eo->plaus_3dof));
+    assert_false(isnan(eo->plaus_1dof));
+    /* sliding does not change joint rotations: plausibility is unaffected */
     assert_true(fabs(es->plaus_all - eo->plaus_all) < 1e-12);
     gpm_eval_destroy(eo);
     gpm_eval_destroy(es);
     gpm_model_destroy(&ok);
     gpm_model_destroy(&sl);
+    /* the synth walk never plants a foot: no contact, the figure is undefined rather than made up */
+    gpm_model_t *w = smooth_model(NULL);
+    gpm_eval_t *ew = run(w);
+    assert_true(isnan(ew->source_contact_speed));
+    assert_true(isnan(ew->foot_slide_ratio));
+    gpm_eval_destroy(ew);
+    gpm_model_destroy(&w);
 }
 
 /* Parse the machine-readable line back. */
@@ -362,7 +436,7 @@ static void test_line_parses(void **state)
     static const char *keys[] = {"plaus_all", "plaus_3dof", "plaus_1dof", "seam_vel_ratio", "seam_acc_ratio",
                                  "inner_vel_ratio", "inner_acc_ratio", "smooth_fail", "foot_slide_ratio", "paths",
                                  "mean_len", "min_len", "max_len"};
-    gpm_model_t *m = smooth_model(NULL);
+    gpm_model_t *m = smooth_on(split_clip(march(120), "march", "march2"), NULL);
     gpm_eval_t *e = run(m);
     gpm_str_t s = GPM_STR_INIT, rep = GPM_STR_INIT;
     assert_int_equal(gpm_eval_line(e, &s), 0);
@@ -431,7 +505,7 @@ static void test_refit_matches(void **state)
     gpm_eval_t *e1 = run(m);
     assert_true(fabs(e1->plaus_all - e0->plaus_all) < 1e-12);
     assert_true(fabs(e1->seam_vel_ratio - e0->seam_vel_ratio) < 1e-12);
-    assert_true(fabs(e1->foot_slide_ratio - e0->foot_slide_ratio) < 1e-12);
+    assert_true(isnan(e0->foot_slide_ratio) ? isnan(e1->foot_slide_ratio) : fabs(e1->foot_slide_ratio - e0->foot_slide_ratio) < 1e-12);
     assert_int_equal(e1->paths[0].nseams, e0->paths[0].nseams);
     assert_int_equal(e1->paths[0].ntrans, 10);
     int seg, row;
@@ -477,7 +551,7 @@ static void test_cli(void **state)
     size_t len = 0;
     assert_int_equal(gpm_file_slurp(out, &buf, &len), 0);
     assert_non_null(strstr(buf, "\neval\tplaus_all="));
-    assert_non_null(strstr(buf, "LeftUpLeg\t3\t"));
+    assert_non_null(strstr(buf, "\nLeftLeg\t1\t"));
     /* the same figures as the library call on the loaded model */
     gpm_eval_t *e = run(m);
     gpm_str_t s = GPM_STR_INIT;
@@ -495,6 +569,56 @@ static void test_cli(void **state)
     gpm_model_destroy(&m);
 }
 
+/* The real stages on synth walk + jog (fit with few iterations), as far as prune: eval runs on
+ * what they produce and its figures are consistent with the model. */
+static void test_pipeline_synth(void **state)
+{
+    (void)state;
+    gpm_clip_t *w = synth(GPM_SYNTH_WALK, 1), *j = synth(GPM_SYNTH_JOG, 2);
+    const gpm_clip_t *clips[2] = {w, j};
+    const char *actions[2] = {"walk", "jog"};
+    gpm_pipeline_opts_t o;
+    gpm_pipeline_opts_init(&o);
+    o.iters = 30;
+    o.constrain_iters = 30;
+    o.S = 5;
+    o.endpoints.max_per_pair = 1; /* keeps the graph small: this is a test of eval, not of the stages */
+    gpm_model_t *m = NULL;
+    int rc = gpm_stage_fit_clips(clips, actions, 2, &o, &m);
+    if (rc == 0) rc = gpm_stage_endpoints(m, &o);
+    if (rc == 0) rc = gpm_stage_constrain(m, &o);
+    if (rc == 0) rc = gpm_stage_interpolate(m, &o);
+    if (rc == 0) rc = gpm_stage_project(m, &o);
+    if (rc == 0) rc = gpm_stage_graph(m, &o);
+    if (rc == 0) rc = gpm_stage_prune(m, &o);
+    if (rc < 0) fprintf(stderr, "pipeline: %s\n", gpm_last_error());
+    assert_int_equal(rc, 0);
+    gpm_eval_t *e = run(m);
+    gpm_str_t s = GPM_STR_INIT;
+    assert_int_equal(gpm_eval_line(e, &s), 0);
+    printf("synth pipeline (%d candidates): %s", m->ncandidates, s.s);
+    assert_int_equal(e->npaths, m->npaths);
+    assert_true(m->npaths >= 1);
+    int nodes = 0, trans = 0;
+    for (int p = 0; p < e->npaths; p++) {
+        nodes += m->paths[p].nnodes;
+        trans += e->paths[p].ntrans;
+        assert_true(e->paths[p].nseams >= 1); /* a path joins two different sequences */
+    }
+    assert_true(fabs(e->mean_len - (double)nodes / m->npaths) < 1e-12);
+    for (int i = 0; i < e->njoints; i++) assert_int_equal(e->joints[i].ntrans, trans);
+    /* the source clips are BVH: dof counts are 1..3, and knees are hinges */
+    for (int i = 0; i < e->njoints; i++) {
+        assert_true(e->joints[i].dof >= 0 && e->joints[i].dof <= 3);
+        if (strcmp(m->skel->joints[e->joints[i].joint].name, "RightLeg") == 0) assert_int_equal(e->joints[i].dof, 1);
+    }
+    gpm_str_free(&s);
+    gpm_eval_destroy(e);
+    gpm_model_destroy(&m);
+    gpm_clip_destroy(w);
+    gpm_clip_destroy(j);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -507,6 +631,7 @@ int main(void)
         cmocka_unit_test(test_refit_matches),
         cmocka_unit_test(test_rejects),
         cmocka_unit_test(test_cli),
+        cmocka_unit_test(test_pipeline_synth),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

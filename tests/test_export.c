@@ -366,12 +366,91 @@ static void test_export_failures(void **state)
     gpm_model_destroy(&m);
 }
 
+
+/* The whole pipeline on 3 s of synth walk and jog (small iteration counts), then export: one file
+ * per kept path with lead_in + nnodes + lead_out frames (as the index says), seams continuous. */
+static void test_export_after_pipeline(void **state)
+{
+    (void)state;
+    gpm_clip_t *clips[2];
+    gpm_synth_opts_t so;
+    gpm_synth_opts_init(&so);
+    so.seconds = 3;
+    assert_int_equal(gpm_synth_clip(&so, &clips[0]), 0);
+    so.action = GPM_SYNTH_JOG;
+    so.seed = 2;
+    assert_int_equal(gpm_synth_clip(&so, &clips[1]), 0);
+    const char *actions[2] = {"walk", "jog"};
+    gpm_pipeline_opts_t o;
+    gpm_pipeline_opts_init(&o);
+    o.iters = 30;
+    o.constrain_iters = 20;
+    o.S = 10;
+    o.endpoints.max_per_pair = 3;
+    o.lead_in = o.lead_out = 15;
+    gpm_model_t *m = NULL;
+    int lvl = gpm_log_get_level();
+    gpm_log_set_level(GPM_LOG_WARN);
+    assert_int_equal(gpm_stage_fit_clips((const gpm_clip_t *const *)clips, actions, 2, &o, &m), 0);
+    assert_int_equal(gpm_stage_endpoints(m, &o), 0);
+    assert_int_equal(gpm_stage_constrain(m, &o), 0);
+    assert_int_equal(gpm_stage_interpolate(m, &o), 0);
+    assert_int_equal(gpm_stage_project(m, &o), 0);
+    assert_int_equal(gpm_stage_graph(m, &o), 0);
+    assert_int_equal(gpm_stage_prune(m, &o), 0);
+    assert_int_equal(gpm_stage_refit(m, &o), 0);
+    assert_int_equal(gpm_model_check(m), 0);
+    char out2[400], idx[400];
+    snprintf(out2, sizeof out2, "%s/run", dir);
+    snprintf(idx, sizeof idx, "%s/run-index.tsv.tmp", dir);
+    assert_int_equal(gpm_stage_export(m, &o, out2, idx), 0);
+    gpm_log_set_level(lvl);
+    assert_true(m->npaths >= 2);
+    assert_int_equal(count_files(out2), m->npaths);
+    char *buf = NULL;
+    size_t len = 0;
+    assert_int_equal(gpm_file_slurp(idx, &buf, &len), 0);
+    char *line = strchr(buf, '\n') + 1;
+    double worst = 0;
+    for (int p = 0; p < m->npaths; p++) {
+        char name[256], path[700];
+        int nin, nn, nout;
+        assert_int_equal(gpm_export_clip_name(m, p, name, sizeof name), 0);
+        assert_int_equal(strncmp(line, name, strlen(name)), 0);
+        /* last three columns */
+        char *end = strchr(line, '\n'), *c = end;
+        for (int k = 0; k < 3; k++)
+            for (c--; *c != '\t'; c--) {}
+        assert_int_equal(sscanf(c, "\t%d\t%d\t%d", &nin, &nn, &nout), 3);
+        assert_int_equal(nn, m->paths[p].nnodes);
+        snprintf(path, sizeof path, "%s/%s", out2, name);
+        gpm_clip_t *cl = NULL;
+        assert_int_equal(gpm_bvh_read(path, NULL, &cl), 0);
+        assert_int_equal(cl->nframes, nin + nn + nout);
+        double *P = hips_track(cl);
+        double r1 = nin > 0 ? seam_ratio(P, cl->nframes, nin - 1) : 1, r2 = nout > 0 ? seam_ratio(P, cl->nframes, nin + nn - 1) : 1;
+        if (r1 > worst) worst = r1;
+        if (r2 > worst) worst = r2;
+        print_message("%s: %d + %d + %d frames, seam steps %.3f %.3f x the neighbouring mean\n", name, nin, nn, nout, r1, r2);
+        free(P);
+        gpm_clip_destroy(cl);
+        line = end + 1;
+    }
+    assert_int_equal(*line, '\0');
+    assert_true(worst < 3.0);
+    free(buf);
+    gpm_model_destroy(&m);
+    gpm_clip_destroy(clips[0]);
+    gpm_clip_destroy(clips[1]);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_export_clips_and_index),
         cmocka_unit_test(test_export_names),
         cmocka_unit_test(test_export_failures),
+        cmocka_unit_test(test_export_after_pipeline),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

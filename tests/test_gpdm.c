@@ -293,13 +293,18 @@ static void test_fd_topological(void **state)
     m.pairs = pairs;
     m.pair_gamma = 50.0;
     assert_int_equal(gpm_gpdm_objective(&m, &f2, NULL), 0);
-    double sp = 0.0;
+    double sp = 0.0, s2 = 0.0;
     for (int k = 0; k < 2; k++)
         for (int c = 0; c < m.q; c++) {
             double d = GPM_AT(&m.X, pairs[k][0], c) - GPM_AT(&m.X, pairs[k][1], c);
             sp += d * d;
         }
-    assert_true(fabs((f2 - f1) - 25.0 * sp) < 1e-9 * fabs(f2));
+    for (int c = 0; c < m.q; c++) {
+        double mu = 0.0;
+        for (int i = 0; i < m.N; i++) mu += GPM_AT(&m.X, i, c) / m.N;
+        for (int i = 0; i < m.N; i++) s2 += (GPM_AT(&m.X, i, c) - mu) * (GPM_AT(&m.X, i, c) - mu) / m.N;
+    }
+    assert_true(fabs((f2 - f1) - 25.0 * sp / s2) < 1e-9 * fabs(f2));
     e = fd_relerr(&m, 1e-6);
     printf("topological + pair prior (gamma_p 50): FD gradient rel. error %.3g\n", e);
     assert_true(e < 1e-6);

@@ -34,11 +34,10 @@ static void round_trip(const gpm_clip_t *clip)
         }
         gpm_clip_destroy(back);
     } else {
-        /* A cap may stop the writer, and it refuses (GPM_EDATA) values too large for its fixed
-         * "%.6f" notation, although the reader accepts them (reported; tolerated here so the
-         * fuzzer can look further). Anything else is a bug. */
-        FUZZ_CHECK(rc == GPM_ENOMEM || rc == GPM_EDATA, "writer failed on a clip the reader produced: %d %s",
-                   rc, gpm_last_error());
+        /* the clip came from a file, so every value is finite and expressible: only a cap may
+         * stop the writer (it once refused values above 1e15 the reader accepts) */
+        FUZZ_CHECK(rc == GPM_ENOMEM, "writer failed on a clip the reader produced: %d %s", rc,
+                   gpm_last_error());
     }
     gpm_str_free(&s);
 }

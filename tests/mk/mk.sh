@@ -77,6 +77,14 @@ else
     [ -z "$(find "$MK_D/out" -name '*.tmp')" ] && ok || bad "mk: temp file left behind"
     mk_make gpmgm-all; mk_check "resume after failure" "graph prune refit export"
 
+    # flags are inputs: a changed stage flag reruns that stage and what follows, only once
+    mk_make GPMGM_GRAPH_FLAGS="--k-nearest 3" gpmgm-all; mk_check "new graph flags" "graph prune refit export"
+    mk_make GPMGM_GRAPH_FLAGS="--k-nearest 3" gpmgm-all; mk_check "same graph flags" ""
+    mk_make GPMGM_GRAPH_FLAGS="--k-nearest 3" GPMGM_EXPORT_FLAGS="--lead-in 5" gpmgm-all; mk_check "new export flags" "export"
+    mk_make GPMGM_GRAPH_FLAGS="--k-nearest 3" GPMGM_EXPORT_FLAGS="--lead-in 5" GPMGM_FLAGS="-S 7" gpmgm-all
+    mk_check "new common flags" "$MK_ALL"
+    mk_make gpmgm-all; mk_check "flags back to none" "$MK_ALL"
+    mk_make gpmgm-all; mk_check "no flags again" ""
     # flags: GPMGM_FLAGS reach every stage, per-stage flags only theirs
     mk_make -B GPMGM_FLAGS="-S 7" GPMGM_GRAPH_FLAGS="--k-nearest 3" GPMGM_FIT_FLAGS="--iters 5" gpmgm-all
     mk_check "make -B" "$MK_ALL"
@@ -94,4 +102,43 @@ else
     mv "$MK_D/jog.away" "$MK_D/data/clips/jog.bvh"
     mk_make gpmgm-clean
     [ ! -e "$MK_D/out/fit.xml" ] && [ ! -e "$MK_D/out/clips" ] && ok || bad "mk: gpmgm-clean left outputs"
+fi
+
+# Part 2: the real pipeline through the fragment on synth clips (small settings: a few seconds),
+# then `gpmgm build` with the same flags must give the same model and clips.
+MK_G=$G
+case $MK_G in /*) ;; *) MK_G=$MK_ROOT/$MK_G ;; esac
+MK_FLAGS="-S 10 --max-per-pair 1 --k-nearest 4 --iters 20 --constrain-iters 20 -q"
+if ! "$G" fit --help 2>/dev/null | grep -q -- "--actions"; then
+    echo "SKIP mk real run: 'gpmgm fit --actions' (the clip form of fit) is not wired into this build"
+else
+    MK_R=$T/mkreal
+    mkdir -p "$MK_R/clips"
+    "$G" synth --action walk --seconds 3 --fps 30 --seed 1 -o "$MK_R/clips/walk.bvh" >/dev/null 2>&1
+    "$G" synth --action jog --seconds 3 --fps 30 --seed 2 --start 150,0 -o "$MK_R/clips/jog.bvh" >/dev/null 2>&1
+    printf 'walk clips/walk.bvh\njog clips/jog.bvh\n' >"$MK_R/actions.txt"
+    printf 'ACTIONS = actions.txt\nOUT = out\ninclude %s/pipeline/gpmgm.mk\n' "$MK_ROOT" >"$MK_R/Makefile"
+    mk_real() {
+        : >"$MK_R/launch.log"
+        (cd "$MK_R" && MK_LAUNCH_LOG="$MK_R/launch.log" env -u MAKEFLAGS -u MFLAGS -u MAKELEVEL \
+            make --no-print-directory -j2 GPMGM="$MK_G" RUN="sh $MK_ROOT/tests/mk/launcher.sh" \
+            GPMGM_FLAGS="$MK_FLAGS" gpmgm-all) >"$MK_R/make.out" 2>&1
+    }
+    if mk_real; then ok; else bad "mk real run failed"; sed 's/^/    /' "$MK_R/make.out" | tail -5; fi
+    [ "$(wc -l <"$MK_R/launch.log")" -eq 9 ] && ok || bad "mk real run: launcher saw $(wc -l <"$MK_R/launch.log") stage calls, want 9"
+    expect 0 'stage="refit"' cat "$MK_R/out/refit.xml"
+    mk_n=$(ls "$MK_R/out/clips" | grep -c '\.bvh$')
+    [ "$mk_n" -ge 2 ] && ok || bad "mk real run: $mk_n transition clips, want >= 2 (walk-jog and jog-walk)"
+    mk_first=$(ls "$MK_R/out/clips" | grep '\.bvh$' | head -n 1)
+    expect 0 "" "$G" info "$MK_R/out/clips/$mk_first"
+    [ -s "$MK_R/out/clips/index.tsv" ] && ok || bad "mk real run: empty index"
+    mk_real; [ "$(wc -l <"$MK_R/launch.log")" -eq 0 ] && ok || bad "mk real run: second make reran stages"
+    # the same in memory
+    # (run from the same folder, so the clip paths recorded in the model read the same)
+    expect 0 "" sh -c 'cd "$1" && shift && exec "$@"' sh "$MK_R" "$MK_G" build --actions actions.txt $MK_FLAGS \
+        -o build.xml -d bclips
+    expect 0 "" "$G" diff "$MK_R/build.xml" "$MK_R/out/refit.xml"
+    for f in index.tsv $(ls "$MK_R/out/clips" | grep '\.bvh$'); do
+        cmp -s "$MK_R/out/clips/$f" "$MK_R/bclips/$f" && ok || bad "mk real run: $f differs between make and build"
+    done
 fi

@@ -1,0 +1,41 @@
+# examples/Makefile: the GPMGM pipeline on the project's embedded example through the make fragment
+# ../pipeline/gpmgm.mk (read its header for the targets and variables).
+#
+#   make -C examples                     clips, every stage's model, transition BVHs, plots
+#   make -C examples -j4 RUN='srun -N1 -n1'    each stage as a Slurm job
+#   touch examples/out/jog.bvh && make -C examples    reruns everything from fit
+#
+# Outputs go to out/pipeline/ (ignored by git): fit.xml .. refit.xml (the final model),
+# clips/*.bvh + clips/index.tsv, latent.svg and strip.svg (when `gpmgm plot` is in the binary).
+
+GPMGM ?= ../build/gpmgm
+ACTIONS ?= actions.txt
+OUT ?= out/pipeline
+# Small settings so the example runs in well under a minute on one core.
+GPMGM_FLAGS ?= -S 15 --max-per-pair 2 --k-nearest 6
+GPMGM_FIT_FLAGS ?= --iters 100
+
+GPMGM_HAVE_PLOT := $(shell $(GPMGM) help plot >/dev/null 2>&1 && echo yes)
+PLOTS = $(if $(GPMGM_HAVE_PLOT),$(OUT)/latent.svg $(OUT)/strip.svg)
+
+.PHONY: all plots clean
+all: gpmgm-all plots
+
+include ../pipeline/gpmgm.mk
+
+# The embedded clips, made when missing (the same commands as examples/demo.sh).
+out/walk.bvh:
+	@mkdir -p $(@D)
+	$(GPMGM) synth --action walk --seconds 4 --fps 30 --seed 1 -o $@
+out/jog.bvh:
+	@mkdir -p $(@D)
+	$(GPMGM) synth --action jog --seconds 4 --fps 30 --seed 2 --start 150,0 -o $@
+
+plots: $(PLOTS)
+$(OUT)/latent.svg: $(GPMGM_MODEL)
+	$(GPMGM) plot $< --latent $@
+$(OUT)/strip.svg: $(GPMGM_MODEL)
+	$(GPMGM) plot $< --strip $@ --path 0
+
+clean: gpmgm-clean
+	rm -f $(OUT)/latent.svg $(OUT)/strip.svg
