@@ -60,7 +60,7 @@ BIN        = $(BUILD)/gpmgm
 DEPS_STAMP = $(BUILD)/.deps-ok
 VERSION_H  = $(BUILD)/version.h
 
-.PHONY: check-blender all demo test unit-test cli-test asan bench install uninstall clean deps check-untracked fuzz
+.PHONY: check check-install check-headers check-blender all demo test unit-test cli-test asan bench install uninstall clean deps check-untracked fuzz
 
 all: $(BIN)
 
@@ -108,6 +108,7 @@ $(BUILD)/tests/%: tests/%.c $(CLI_LIB) $(LIB) | $(DEPS_STAMP)
 
 # Tests: unit binaries (cmocka), then CLI tables and golden outputs, one closing count line.
 test: $(BIN) $(TEST_BINS)
+	$(Q)$(MAKE) --no-print-directory check
 	$(Q)MOCAP_DIR=$(MOCAP_DIR) PEERS_DIR=$(PEERS_DIR) GPMGM=$(BIN) BUILD=$(BUILD) sh tests/run.sh $(TEST_BINS)
 
 asan:
@@ -119,6 +120,22 @@ demo: $(BIN)
 bench: $(BIN) $(BENCH_BINS)
 	$(Q)MOCAP_DIR=$(MOCAP_DIR) PEERS_DIR=$(PEERS_DIR) BUILD=$(BUILD) sh scripts/bench.sh $(BIN)
 
+# The public API stays honest: the example builds against the installed library, and every header
+# compiles on its own.
+check: check-headers check-install
+
+check-headers: | $(DEPS_STAMP) $(VERSION_H)
+	$(Q)for h in src/*.h formats/*.h pipeline/*.h; do \
+	    printf '#include "%s"\n' "$$(basename $$h)" | $(CC) $(ALL_CPPFLAGS) $(STD_FLAGS) $(PKG_CFLAGS) -Wall -Werror -fsyntax-only -x c - \
+	    || { echo "header $$h does not compile on its own" >&2; exit 1; }; done; echo "check-headers: ok"
+
+check-install: $(BIN) $(LIB)
+	$(Q)rm -rf $(BUILD)/stage && $(MAKE) --no-print-directory install DESTDIR=$(CURDIR)/$(BUILD)/stage PREFIX=/usr >/dev/null
+	$(Q)PKG_CONFIG_PATH=$(CURDIR)/$(BUILD)/stage/usr/lib/pkgconfig PKG_CONFIG_SYSROOT_DIR=$(CURDIR)/$(BUILD)/stage \
+	    $(CC) $(STD_FLAGS) $(SAN_FLAGS) examples/prior.c $$(PKG_CONFIG_PATH=$(CURDIR)/$(BUILD)/stage/usr/lib/pkgconfig PKG_CONFIG_SYSROOT_DIR=$(CURDIR)/$(BUILD)/stage $(PKG_CONFIG) --cflags --libs --static gpmgm) -o $(BUILD)/prior-example
+	$(Q)$(BIN) synth -a walk --seconds 1 -o $(BUILD)/check-walk.bvh && $(BIN) fit -q --action walk $(BUILD)/check-walk.bvh --iters 5 -o $(BUILD)/check-model.xml
+	$(Q)$(BUILD)/prior-example $(BUILD)/check-model.xml && echo "check-install: ok (installed, pkg-config, examples/prior.c built and ran)"
+
 # Optional, not in CI: Blender's own BVH importer reads what we write (needs Debian's blender).
 check-blender: $(BIN)
 	$(Q)MOCAP_DIR=$(MOCAP_DIR) sh scripts/check_blender.sh $(BIN)
@@ -127,7 +144,7 @@ install: $(BIN) $(LIB)
 	install -d $(DESTDIR)$(bindir) $(DESTDIR)$(libdir) $(DESTDIR)$(includedir)/gpmgm $(DESTDIR)$(libdir)/pkgconfig
 	install -m 755 $(BIN) $(DESTDIR)$(bindir)/gpmgm
 	install -m 644 $(LIB) $(DESTDIR)$(libdir)/libgpmgm.a
-	install -m 644 src/*.h formats/*.h $(DESTDIR)$(includedir)/gpmgm/
+	install -m 644 src/*.h formats/*.h pipeline/*.h $(DESTDIR)$(includedir)/gpmgm/
 	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@VERSION@|$(GIT_VERSION)|' -e 's|@PKGS@|$(PKGS)|' scripts/gpmgm.pc.in > $(DESTDIR)$(libdir)/pkgconfig/gpmgm.pc
 
 uninstall:

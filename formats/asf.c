@@ -133,7 +133,9 @@ static int parse_units(asf_t *a)
         } else if (gpm_tok_eq_nocase(tok, len, "length")) {
             double f;
             if (gpm_scan_double(sc, &f, "a length factor") < 0) return GPM_EDATA;
-            if (!(f > 0.0)) return gpm_scan_error(sc, "expected a positive length factor, found %g", f);
+            /* the unit is 0.0254 / f metres: a tiny f would make it infinite */
+            if (!(f >= 1e-12 && f <= 1e12))
+                return gpm_scan_error(sc, "expected a length factor in [1e-12, 1e12], found %g", f);
             a->length_factor = f;
         } else if (gpm_tok_eq_nocase(tok, len, "angle")) {
             gpm_scan_token(sc, &tok, &len);
@@ -432,7 +434,13 @@ static int emit(asf_t *a, gpm_skeleton_t *s, int node, int parent_joint, const d
         }
     }
     double tip[3] = {0, 0, 0};
-    if (node) for (int i = 0; i < 3; i++) tip[i] = b->dir[i] * b->len;
+    if (node)
+        for (int i = 0; i < 3; i++) {
+            tip[i] = b->dir[i] * b->len;
+            if (!isfinite(tip[i]))
+                return gpm_error(GPM_EDATA, "%s:%ld: bone '%s': direction * length is not a finite offset",
+                                 a->sc.path, b->line, b->name);
+        }
     for (int c = b->first_child; c >= 0; c = a->nodes[c].next_sibling) {
         int rc = emit(a, s, c, j, tip);
         if (rc < 0) return rc;

@@ -421,20 +421,27 @@ static int graph_gpmgm(gpm_model_t *m, const gpm_pipeline_opts_t *o, const gpm_m
             nx++;
         }
     }
-    /* Each action's samples form a group and all interpolated points another, so neighbourhoods
-     * never join two actions directly, nor a sample to the middle of a candidate: a transition
-     * leaves a sample by a candidate's first point (the guaranteed segments), moves among the
-     * interpolated points and enters the target by a candidate's last point. */
+    /* Each action's samples form a group, and interpolated points take part only through their
+     * guaranteed segments: a transition leaves a sample by a candidate's first point, runs along
+     * that candidate frame by frame and enters the target by its last point, so eq. (2) chooses
+     * among whole candidates and the sample frames around them. Neighbourhoods among the
+     * interpolated points were allowed at first: the projected points of neighbouring candidates
+     * (and of one candidate's far-apart frames) lie close in latent space but their poses do not,
+     * and eval measured seams 7-40x the source clips' 99th-percentile joint velocity on paths that
+     * hopped or skipped. */
     group = gpm_malloc((size_t)P->rows + 1, sizeof(int));
     act = gpm_malloc((size_t)m->nseq + 1, sizeof(int));
     if (!group || !act) { rc = GPM_ENOMEM; goto done; }
     if ((rc = gpm_stage_seq_actions(m, act)) < 0) goto done;
     int nact = 0;
     for (int s = 0; s < m->nseq; s++) nact = act[s] + 1 > nact ? act[s] + 1 : nact;
-    for (int p = 0; p < P->rows; p++) group[p] = nact;
+    for (int p = N; p < P->rows; p++) group[p] = GPM_MGRAPH_EXTRA_ONLY;
     for (int s = 0; s < m->nseq; s++)
         for (int t = 0; t < m->seq[s].nframes; t++) group[m->seq[s].start + t] = act[s];
-    if ((rc = gpm_mgraph_build_extra(&mg, P, sigma2, &o->graph, extra, nx, group)) < 0) goto done;
+    /* a candidate blends its source into its target: it is played forwards only */
+    gpm_mgraph_opt_t gopt = o->graph;
+    gopt.extra_directed = 1;
+    if ((rc = gpm_mgraph_build_extra(&mg, P, sigma2, &gopt, extra, nx, group)) < 0) goto done;
     gpm_log(GPM_LOG_INFO, "graph: %d points, %d segments, %zu junctions, %d end points", P->rows,
             gpm_mgraph_n_segments(mg), gpm_mgraph_n_junctions(mg), m->nendpoints);
 

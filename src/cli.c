@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "gpdm.h"
 #include "strbuf.h"
 
 void openblas_set_num_threads(int num_threads); /* from OpenBLAS; avoids including cblas.h here */
@@ -61,6 +62,15 @@ int gpm_cli_common_opt(const char *cmd, int c, const char *arg, gpm_common_opts_
         o->seed = (unsigned long)v;
         return 1;
     case 1003: o->no_provenance = 1; return 1;
+    case 1004: {
+        double gb;
+        if (gpm_cli_parse_double(arg, &gb) < 0 || gb <= 0 || gb > 1e6) {
+            gpm_cli_usage(cmd, "--max-memory expects a positive number of GiB, found '%s'", arg);
+            return -1;
+        }
+        gpm_gpdm_set_max_bytes((size_t)(gb * 1073741824.0));
+        return 1;
+    }
     default: return 0;
     }
 }

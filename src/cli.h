@@ -35,6 +35,7 @@ typedef struct {
     {"threads", required_argument, NULL, 1001}, \
     {"seed", required_argument, NULL, 1002}, \
     {"no-provenance", no_argument, NULL, 1003}, \
+    {"max-memory", required_argument, NULL, 1004}, \
     {"help", no_argument, NULL, 'h'}
 
 #define GPM_COMMON_SHORTOPTS "o:vqh"
@@ -45,6 +46,7 @@ typedef struct {
     "      --threads N     BLAS threads [1]; results are byte-identical for a fixed N\n" \
     "      --seed N        random seed [1]\n" \
     "      --no-provenance omit the command line and version from output files\n" \
+    "      --max-memory GB refuse fits whose N x N matrices need more [16]\n" \
     "  -h, --help          this help\n"
 
 void gpm_common_opts_init(gpm_common_opts_t *o);

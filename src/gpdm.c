@@ -113,6 +113,19 @@ void gpm_gpdm_destroy(gpm_gpdm_t *m)
     memset(m, 0, sizeof *m);
 }
 
+static size_t max_fit_bytes = GPM_GPDM_MAX_BYTES_DEFAULT;
+
+void gpm_gpdm_set_max_bytes(size_t bytes) { max_fit_bytes = bytes; }
+size_t gpm_gpdm_get_max_bytes(void) { return max_fit_bytes; }
+
+size_t gpm_gpdm_bytes_needed(int N, int D, int q)
+{
+    /* the workspace (two N x N kernels, N x D, M x q blocks) plus the fit's copies of Y and X */
+    double n = N, d = D, k = q;
+    double b = 8.0 * (2.0 * n * n + 3.0 * n * d + 6.0 * n * k + 4.0 * n);
+    return b > (double)SIZE_MAX ? SIZE_MAX : (size_t)b;
+}
+
 int gpm_gpdm_init(gpm_gpdm_t *m, const gpm_mat_t *Y, int nseq, const int *seq_start, int q)
 {
     int rc;
@@ -130,6 +143,11 @@ int gpm_gpdm_init(gpm_gpdm_t *m, const gpm_mat_t *Y, int nseq, const int *seq_st
             return gpm_error(GPM_EUSAGE, "GPDM: sequence %d (rows %d..%d) must have at least 2 rows", s + 1, a, b - 1);
     }
     if (!gpm_mat_all_finite(Y)) return gpm_error(GPM_EUSAGE, "GPDM: observations are not finite");
+    size_t need = gpm_gpdm_bytes_needed(N, D, q);
+    if (need > max_fit_bytes)
+        return gpm_error(GPM_ENOMEM, "GPDM: a fit of %d frames x %d dims needs about %.1f MiB for its N x N "
+                         "matrices, more than the %.1f MiB cap (--max-memory GB; or lower --fps, fewer frames)",
+                         N, D, need / 1048576.0, max_fit_bytes / 1048576.0);
     m->N = N;
     m->D = D;
     m->q = q;

@@ -50,6 +50,14 @@ double gpm_gpdm_opts_lambda(const gpm_gpdm_opts_t *o, int D);
 
 struct gpm_gpdm_ws;
 
+/* Memory a fit of N frames, D dims and q latent dims allocates (bytes, about 16 N^2), and the cap
+ * gpm_gpdm_init refuses beyond, up front and with the figure, instead of failing an allocation
+ * half way (default GPM_GPDM_MAX_BYTES_DEFAULT = 16 GiB; `--max-memory` sets it). */
+#define GPM_GPDM_MAX_BYTES_DEFAULT ((size_t)16 << 30)
+size_t gpm_gpdm_bytes_needed(int N, int D, int q);
+void gpm_gpdm_set_max_bytes(size_t bytes);
+size_t gpm_gpdm_get_max_bytes(void);
+
 /* Topologically-constrained GPDM (after Urtasun et al., "Topologically-constrained latent
  * variable models", ICML 2008): a locally-linear-reconstruction (LLR) prior on X
  *     L_topo = (gamma/2) sum_i | x_i - sum_{j in N(i)} w_ij x_j |^2 = (gamma/2) |(I - W) X|_F^2

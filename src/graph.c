@@ -381,7 +381,9 @@ static int make_segments(gpm_mgraph_t *mg, const int *extra, size_t n_extra)
         int cnt = 0, k = mg->opt.k_nearest;
         for (int j = 0; j < n; j++) {
             if (j == i) continue;
-            if (mg->group && mg->group[i] >= 0 && mg->group[j] >= 0 && mg->group[i] != mg->group[j]) continue;
+            if (mg->group && (mg->group[i] == GPM_MGRAPH_EXTRA_ONLY || mg->group[j] == GPM_MGRAPH_EXTRA_ONLY ||
+                              (mg->group[i] >= 0 && mg->group[j] >= 0 && mg->group[i] != mg->group[j])))
+                continue;
             nbr_t c = {pt_dist(mg, i, j), j};
             if (k == 0) {
                 if (c.d <= mg->opt.radius) nb[cnt++] = c;
@@ -420,7 +422,7 @@ static int make_segments(gpm_mgraph_t *mg, const int *extra, size_t n_extra)
         pr = t;
         for (size_t e = 0; e < n_extra; e++) {
             pr[np++] = (pair_t){extra[2 * e], extra[2 * e + 1]};
-            pr[np++] = (pair_t){extra[2 * e + 1], extra[2 * e]};
+            if (!mg->opt.extra_directed) pr[np++] = (pair_t){extra[2 * e + 1], extra[2 * e]};
         }
     }
     if (np) qsort(pr, np, sizeof(pair_t), cmp_pair);

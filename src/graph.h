@@ -98,6 +98,7 @@ typedef struct {
     double w_a;      /* weight of the angle term, default 3 */
     double w_l;      /* weight of the GP-variance term, default 1 */
     size_t max_junctions; /* cap on line-graph edges (GPM_ENOMEM beyond), default 50,000,000 */
+    int extra_directed;   /* 1: extra segments only in their given direction, default 0 (both) */
 } gpm_mgraph_opt_t;
 
 typedef struct {
@@ -123,9 +124,12 @@ int gpm_mgraph_build(gpm_mgraph_t **mg, const gpm_mat_t *X, const double *sigma2
  * the sample poses it leaves and enters). They count in mu_d, mu_a, mu_l like any segment.
  * extra may be NULL when n_extra is 0. A self-pair (i, i) is GPM_EUSAGE. group (M values, or
  * NULL) keeps the neighbourhood apart: two points of different groups >= 0 are never neighbours
- * (extra segments still join them), points of group -1 may neighbour anything. The pipeline gives
- * each action's samples its own group, so a transition has to pass through interpolated points
- * instead of jumping straight between the actions. */
+ * (extra segments still join them), points of group -1 may neighbour anything, and points of
+ * group GPM_MGRAPH_EXTRA_ONLY have no neighbourhood at all: only their extra segments. The
+ * pipeline gives each action's samples its own group and makes interpolated points extra-only,
+ * so a transition leaves by a candidate's first point, runs along it frame by frame and enters
+ * by its last, instead of jumping between actions or skipping frames of a candidate. */
+#define GPM_MGRAPH_EXTRA_ONLY (-2)
 int gpm_mgraph_build_extra(gpm_mgraph_t **mg, const gpm_mat_t *X, const double *sigma2,
                            const gpm_mgraph_opt_t *opt, const int *extra, size_t n_extra,
                            const int *group)

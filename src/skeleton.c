@@ -33,6 +33,7 @@ gpm_skeleton_t *gpm_skeleton_dup(const gpm_skeleton_t *s)
     d->joints = NULL;
     d->name = NULL;
     d->njoints = 0;
+    d->mjoints = 0;
     if (s->name && !(d->name = gpm_strdup(s->name))) goto fail;
     if (s->njoints > 0) {
         d->joints = gpm_calloc((size_t)s->njoints, sizeof *d->joints);
@@ -59,12 +60,18 @@ int gpm_skeleton_add_joint(gpm_skeleton_t *s, const char *name, int parent)
                          name ? name : "(null)", parent);
     char *nm = gpm_strdup(name ? name : "");
     if (!nm) return GPM_ENOMEM;
-    gpm_joint_t *j = gpm_realloc(s->joints, (size_t)s->njoints + 1, sizeof *j);
-    if (!j) {
-        free(nm);
-        return GPM_ENOMEM;
+    /* geometric growth: one joint at a time would copy O(n^2) bytes for deep hierarchies */
+    int cap = s->mjoints > s->njoints ? s->mjoints : s->njoints;
+    if (s->njoints + 1 > cap) {
+        int ncap = cap < 8 ? 8 : cap * 2;
+        gpm_joint_t *j = gpm_realloc(s->joints, (size_t)ncap, sizeof *j);
+        if (!j) {
+            free(nm);
+            return GPM_ENOMEM;
+        }
+        s->joints = j;
+        s->mjoints = ncap;
     }
-    s->joints = j;
     gpm_joint_t *jt = &s->joints[s->njoints];
     memset(jt, 0, sizeof *jt);
     jt->name = nm;

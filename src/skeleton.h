@@ -43,6 +43,7 @@ typedef struct {
     int up;             /* up axis 0/1/2 (detected or set with --up) */
     int source;         /* GPM_SRC_BVH / GPM_SRC_ASF */
     char *name;         /* skeleton name (ASF :name), may be NULL */
+    int mjoints;        /* joints allocated by gpm_skeleton_add_joint; 0 = exactly njoints */
 } gpm_skeleton_t;
 
 typedef struct {

@@ -405,8 +405,10 @@ static void run_mirror(double side)
         /* the mirrored route through the high-variance points, priced on the same graph */
         gpm_mgraph_t *mg = NULL;
         const int ex[] = {1, 8, 8, 9, 9, 4, 1, 10, 10, 11, 11, 4};
-        const int group[12] = {0, 0, 0, 1, 1, 1, 0, 0, 2, 2, 2, 2}; /* as the stage groups them */
-        assert_int_equal(gpm_mgraph_build_extra(&mg, &P, s2, &o.graph, ex, 6, group), 0);
+        const int X_ = GPM_MGRAPH_EXTRA_ONLY, group[12] = {0, 0, 0, 1, 1, 1, 0, 0, X_, X_, X_, X_}; /* as the stage */
+        gpm_mgraph_opt_t go = o.graph;
+        go.extra_directed = 1;
+        assert_int_equal(gpm_mgraph_build_extra(&mg, &P, s2, &go, ex, 6, group), 0);
         const int other[] = {1, far0, far0 + 1, 4};
         double c_near, c_far;
         assert_int_equal(gpm_mgraph_path_cost(mg, want, 4, &c_near), 0);
@@ -489,6 +491,18 @@ static void test_extra_segments(void **state)
     assert_int_equal(gpm_mgraph_n_segments(mg), 6);
     gpm_mgraph_destroy(mg);
     opt.radius = 1;
+    /* directed extra segments: one way only (the duplicate 1-0 of 0-1 stays a segment of its own) */
+    opt.extra_directed = 1;
+    assert_int_equal(gpm_mgraph_build_extra(&mg, &X, s2, &opt, ex, 4, NULL), 0);
+    assert_int_equal(gpm_mgraph_n_segments(mg), 4);
+    gpm_mgraph_destroy(mg);
+    const int g_only[4] = {GPM_MGRAPH_EXTRA_ONLY, 0, 0, 0};
+    opt.radius = 15;
+    assert_int_equal(gpm_mgraph_build_extra(&mg, &X, s2, &opt, NULL, 0, g_only), 0);
+    assert_int_equal(gpm_mgraph_n_segments(mg), 4); /* 1-2, 2-3 both ways; 0 has no neighbours */
+    gpm_mgraph_destroy(mg);
+    opt.radius = 1;
+    opt.extra_directed = 0;
     assert_int_equal(gpm_mgraph_build_extra(&mg, &X, s2, &opt, ex, 4, NULL), 0);
     gpm_mgraph_path_t *p = NULL;
     size_t np = 0;

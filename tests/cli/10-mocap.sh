@@ -36,3 +36,14 @@ for f in "$D"/bad/amc-*.amc; do
     expect 1 "$(basename "$f"):[0-9]+:" "$G" convert --asf "$D/asf/tiny.asf" "$f" "$T/out.bvh"
     absent "$T/out.bvh" "$f"
 done
+for f in "$D"/bad/model-*.xml; do
+    expect 1 "$(basename "$f"):[0-9]+:" "$G" endpoints "$f" -o "$T/out.xml"
+    absent "$T/out.xml" "$f"
+done
+for f in "$D"/bad/matrix-*.txt; do
+    expect 1 "$(basename "$f"):[0-9]+:" "$G" fit --matrix "$f" -o "$T/out.xml"
+    absent "$T/out.xml" "$f"
+done
+# a fit too big for the memory cap is refused up front, with the figure it would need
+expect 1 "needs about [0-9.]+ MiB .* cap" "$G" build --action walk "$T/walk.bvh" --action jog "$T/jog.bvh" --max-memory 0.0001 -o "$T/big.xml"
+absent "$T/big.xml" "fit over the memory cap"
