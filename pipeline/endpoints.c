@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-void gpm_endpoints_opt_default(gpm_endpoints_opt_t *opt)
+void gpm_endpoints_opts_init(gpm_endpoints_opts_t *opt)
 {
     memset(opt, 0, sizeof(*opt));
     opt->min_separation = 10;
@@ -15,7 +15,7 @@ void gpm_endpoints_opt_default(gpm_endpoints_opt_t *opt)
     opt->max_cells = 100000000;
 }
 
-int gpm_endpoints_opt_check(const gpm_endpoints_opt_t *opt)
+int gpm_endpoints_opts_check(const gpm_endpoints_opts_t *opt)
 {
     if (opt->min_separation < 0)
         return gpm_error(GPM_EUSAGE, "endpoints: min_separation %d, expected >= 0", opt->min_separation);
@@ -119,14 +119,14 @@ static int check_input(const gpm_mat_t *X, const gpm_mat_t *V, const int *action
 }
 
 int gpm_endpoints_find(const gpm_mat_t *X, const gpm_mat_t *V, const int *action,
-                       const int *seq_begin, int n_seq, const gpm_endpoints_opt_t *opt,
+                       const int *seq_begin, int n_seq, const gpm_endpoints_opts_t *opt,
                        gpm_endpoint_t **out, size_t *n_out)
 {
     int rc;
     double mu_x, mu_v;
     *out = NULL;
     *n_out = 0;
-    if ((rc = gpm_endpoints_opt_check(opt)) < 0) return rc;
+    if ((rc = gpm_endpoints_opts_check(opt)) < 0) return rc;
     if ((rc = check_input(X, V, action, seq_begin, n_seq)) < 0) return rc;
     if ((rc = gpm_endpoints_means(X, V, &mu_x, &mu_v)) < 0) return rc;
     if (!(mu_x > 0) || !(mu_v > 0))

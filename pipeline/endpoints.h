@@ -32,12 +32,12 @@ typedef struct {
     int min_separation;  /* frames; minima closer than this in both i and j collapse; default 10 */
     int max_per_pair;    /* K, cap per ordered action pair; 0 = no cap; default 10 */
     size_t max_cells;    /* cap on one sequence-pair grid (GPM_ENOMEM beyond); default 1e8 */
-} gpm_endpoints_opt_t;
+} gpm_endpoints_opts_t;
 
 /* Defaults as documented on the fields. */
-void gpm_endpoints_opt_default(gpm_endpoints_opt_t *opt);
+void gpm_endpoints_opts_init(gpm_endpoints_opts_t *opt);
 /* 0 when usable, else GPM_EUSAGE with a message naming the bad field. */
-int gpm_endpoints_opt_check(const gpm_endpoints_opt_t *opt) GPM_RESULT_USED;
+int gpm_endpoints_opts_check(const gpm_endpoints_opts_t *opt) GPM_RESULT_USED;
 
 /* mu_x and mu_v as defined above (either pointer may be NULL). X and V must have the same shape.
  * Returns 0 or GPM_EUSAGE. */
@@ -52,7 +52,7 @@ int gpm_endpoints_means(const gpm_mat_t *X, const gpm_mat_t *V, double *mu_x, do
  * for bad arguments, GPM_EDATA for non-finite values, inconsistent actions or zero mean norms,
  * GPM_ENOMEM. */
 int gpm_endpoints_find(const gpm_mat_t *X, const gpm_mat_t *V, const int *action,
-                       const int *seq_begin, int n_seq, const gpm_endpoints_opt_t *opt,
+                       const int *seq_begin, int n_seq, const gpm_endpoints_opts_t *opt,
                        gpm_endpoint_t **out, size_t *n_out) GPM_RESULT_USED;
 
 #endif

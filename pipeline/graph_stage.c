@@ -439,7 +439,7 @@ static int graph_gpmgm(gpm_model_t *m, const gpm_pipeline_opts_t *o, const gpm_m
     for (int s = 0; s < m->nseq; s++)
         for (int t = 0; t < m->seq[s].nframes; t++) group[m->seq[s].start + t] = act[s];
     /* a candidate blends its source into its target: it is played forwards only */
-    gpm_mgraph_opt_t gopt = o->graph;
+    gpm_mgraph_opts_t gopt = o->graph;
     gopt.extra_directed = 1;
     if ((rc = gpm_mgraph_build_extra(&mg, P, sigma2, &gopt, extra, nx, group)) < 0) goto done;
     gpm_log(GPM_LOG_INFO, "graph: %d points, %d segments, %zu junctions, %d end points", P->rows,

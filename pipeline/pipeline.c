@@ -6,15 +6,15 @@ void gpm_pipeline_opts_init(gpm_pipeline_opts_t *o)
     o->fps = 30;
     o->iters = 300;
     o->balanced = 0;
-    gpm_endpoints_opt_default(&o->endpoints);
+    gpm_endpoints_opts_init(&o->endpoints);
     o->endpoints.max_per_pair = 3; /* the few best per pair, as the paper keeps; bounds the graph */
     o->constrain_iters = 200;
     o->constrain_weight = 0; /* 0: the constrain stage picks its documented default */
     o->S = 30;
     o->interp = GPM_INTERP_SLERP;
     o->max_candidates = 300;
-    gpm_mgraph_opt_default(&o->graph);
-    gpm_prune_opt_default(&o->prune);
+    gpm_mgraph_opts_init(&o->graph);
+    gpm_prune_opts_init(&o->prune);
     o->lead_in = 30;
     o->lead_out = 30;
     o->seed = 1;
@@ -34,8 +34,8 @@ int gpm_pipeline_opts_check(const gpm_pipeline_opts_t *o)
         return gpm_error(GPM_EUSAGE, "unknown interpolation %d", (int)o->interp);
     if (o->max_candidates < 1) return gpm_error(GPM_EUSAGE, "--max-candidates must be >= 1, found %d", o->max_candidates);
     if (o->lead_in < 0 || o->lead_out < 0) return gpm_error(GPM_EUSAGE, "lead-in/out must be >= 0");
-    if ((rc = gpm_endpoints_opt_check(&o->endpoints)) < 0) return rc;
-    if ((rc = gpm_mgraph_opt_check(&o->graph)) < 0) return rc;
-    if ((rc = gpm_prune_opt_check(&o->prune)) < 0) return rc;
+    if ((rc = gpm_endpoints_opts_check(&o->endpoints)) < 0) return rc;
+    if ((rc = gpm_mgraph_opts_check(&o->graph)) < 0) return rc;
+    if ((rc = gpm_prune_opts_check(&o->prune)) < 0) return rc;
     return 0;
 }

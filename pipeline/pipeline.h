@@ -50,7 +50,7 @@ typedef struct {
     int iters;                    /* optimiser iterations [300] */
     int balanced;                 /* lambda = D/q [0] */
     /* endpoints */
-    gpm_endpoints_opt_t endpoints;
+    gpm_endpoints_opts_t endpoints;
     /* constrain */
     int constrain_iters;          /* [200] */
     double constrain_weight;      /* strength of the topological prior [see constrain.c] */
@@ -60,9 +60,9 @@ typedef struct {
     int max_candidates;           /* cap on interpolated segments, the nearest to each end point
                                    * kept; it bounds the graph's size and time [300] */
     /* graph */
-    gpm_mgraph_opt_t graph;
+    gpm_mgraph_opts_t graph;
     /* prune */
-    gpm_prune_opt_t prune;        /* per_pair is N^p [1] */
+    gpm_prune_opts_t prune;        /* per_pair is N^p [1] */
     /* export */
     int lead_in, lead_out;        /* source / target frames around each transition [30, 30] */
     unsigned long seed;           /* [1] */

@@ -6,14 +6,14 @@
 #include <stdlib.h>
 #include <string.h>
 
-void gpm_prune_opt_default(gpm_prune_opt_t *opt)
+void gpm_prune_opts_init(gpm_prune_opts_t *opt)
 {
     memset(opt, 0, sizeof(*opt));
     opt->per_pair = 1;
     opt->distinct_ends = 0;
 }
 
-int gpm_prune_opt_check(const gpm_prune_opt_t *opt)
+int gpm_prune_opts_check(const gpm_prune_opts_t *opt)
 {
     if (opt->per_pair < 1) return gpm_error(GPM_EUSAGE, "prune: per_pair %d, expected >= 1", opt->per_pair);
     if (opt->distinct_ends != 0 && opt->distinct_ends != 1)
@@ -39,13 +39,13 @@ static int cmp_ref(const void *pa, const void *pb)
     return (ra->idx > rb->idx) - (ra->idx < rb->idx);
 }
 
-int gpm_prune_select(const gpm_prune_item_t *items, size_t n, const gpm_prune_opt_t *opt,
+int gpm_prune_select(const gpm_prune_item_t *items, size_t n, const gpm_prune_opts_t *opt,
                      size_t **keep, size_t *n_keep)
 {
     int rc;
     *keep = NULL;
     *n_keep = 0;
-    if ((rc = gpm_prune_opt_check(opt)) < 0) return rc;
+    if ((rc = gpm_prune_opts_check(opt)) < 0) return rc;
     for (size_t k = 0; k < n; k++)
         if (!isfinite(items[k].cost))
             return gpm_error(GPM_EDATA, "prune: item %zu (%d -> %d) has cost %g, expected finite", k,

@@ -266,12 +266,12 @@ struct gpm_mgraph {
     int *seg_off;    /* n_pts + 1: segments out of p are [seg_off[p], seg_off[p+1]) */
     size_t n_junc;
     double mu_d, mu_a, mu_l;
-    gpm_mgraph_opt_t opt;
+    gpm_mgraph_opts_t opt;
     gpm_graph_t *g;  /* states: segments [0, n_seg), sources n_seg + p, sinks n_seg + n_pts + p */
     const int *group; /* borrowed during the build only: points of different groups >= 0 never link */
 };
 
-void gpm_mgraph_opt_default(gpm_mgraph_opt_t *opt)
+void gpm_mgraph_opts_init(gpm_mgraph_opts_t *opt)
 {
     memset(opt, 0, sizeof(*opt));
     opt->k_nearest = 8;
@@ -282,7 +282,7 @@ void gpm_mgraph_opt_default(gpm_mgraph_opt_t *opt)
     opt->max_junctions = 50000000;
 }
 
-int gpm_mgraph_opt_check(const gpm_mgraph_opt_t *opt)
+int gpm_mgraph_opts_check(const gpm_mgraph_opts_t *opt)
 {
     if (opt->k_nearest < 0)
         return gpm_error(GPM_EUSAGE, "motion graph: k_nearest %d, expected >= 0", opt->k_nearest);
@@ -452,18 +452,18 @@ fail:
 }
 
 int gpm_mgraph_build(gpm_mgraph_t **out, const gpm_mat_t *X, const double *sigma2,
-                     const gpm_mgraph_opt_t *opt)
+                     const gpm_mgraph_opts_t *opt)
 {
     return gpm_mgraph_build_extra(out, X, sigma2, opt, NULL, 0, NULL);
 }
 
 int gpm_mgraph_build_extra(gpm_mgraph_t **out, const gpm_mat_t *X, const double *sigma2,
-                           const gpm_mgraph_opt_t *opt, const int *extra, size_t n_extra,
+                           const gpm_mgraph_opts_t *opt, const int *extra, size_t n_extra,
                            const int *group)
 {
     int rc;
     *out = NULL;
-    if ((rc = gpm_mgraph_opt_check(opt)) < 0) return rc;
+    if ((rc = gpm_mgraph_opts_check(opt)) < 0) return rc;
     if (X->rows < 0 || X->cols < 1)
         return gpm_error(GPM_EUSAGE, "motion graph: latent matrix %d x %d, expected >= 1 column",
                          X->rows, X->cols);

@@ -99,7 +99,7 @@ typedef struct {
     double w_l;      /* weight of the GP-variance term, default 1 */
     size_t max_junctions; /* cap on line-graph edges (GPM_ENOMEM beyond), default 50,000,000 */
     int extra_directed;   /* 1: extra segments only in their given direction, default 0 (both) */
-} gpm_mgraph_opt_t;
+} gpm_mgraph_opts_t;
 
 typedef struct {
     int start, end;  /* point indices (rows of X) */
@@ -109,15 +109,15 @@ typedef struct {
 } gpm_mgraph_path_t;
 
 /* Defaults: k_nearest 8, radius 0, w_d 1, w_a 3, w_l 1. */
-void gpm_mgraph_opt_default(gpm_mgraph_opt_t *opt);
+void gpm_mgraph_opts_init(gpm_mgraph_opts_t *opt);
 /* 0 when usable, else GPM_EUSAGE with a message naming the bad field. */
-int gpm_mgraph_opt_check(const gpm_mgraph_opt_t *opt) GPM_RESULT_USED;
+int gpm_mgraph_opts_check(const gpm_mgraph_opts_t *opt) GPM_RESULT_USED;
 
 /* Build the motion graph over the rows of X (finite, copied) with variances sigma2[M] (finite,
  * >= 0, copied). On success *mg is new; free with gpm_mgraph_destroy. Returns 0 or a negative
  * code (GPM_EDATA for bad values, GPM_EUSAGE for bad options, GPM_ENOMEM). */
 int gpm_mgraph_build(gpm_mgraph_t **mg, const gpm_mat_t *X, const double *sigma2,
-                     const gpm_mgraph_opt_t *opt) GPM_RESULT_USED;
+                     const gpm_mgraph_opts_t *opt) GPM_RESULT_USED;
 /* As gpm_mgraph_build, with extra guaranteed segments: each pair (extra[2e], extra[2e+1]),
  * e < n_extra, of distinct points in [0, M) becomes a segment in both directions whatever the
  * neighbourhood says (e.g. the consecutive points of an interpolated candidate, and its ends to
@@ -131,7 +131,7 @@ int gpm_mgraph_build(gpm_mgraph_t **mg, const gpm_mat_t *X, const double *sigma2
  * by its last, instead of jumping between actions or skipping frames of a candidate. */
 #define GPM_MGRAPH_EXTRA_ONLY (-2)
 int gpm_mgraph_build_extra(gpm_mgraph_t **mg, const gpm_mat_t *X, const double *sigma2,
-                           const gpm_mgraph_opt_t *opt, const int *extra, size_t n_extra,
+                           const gpm_mgraph_opts_t *opt, const int *extra, size_t n_extra,
                            const int *group)
     GPM_RESULT_USED;
 /* Accepts NULL. */

@@ -42,8 +42,8 @@ static void add_endpoints(gpm_model_t *m)
         begin[s] = m->seq[s].start;
         for (int t = 0; t < m->seq[s].nframes; t++) action[m->seq[s].start + t] = s;
     }
-    gpm_endpoints_opt_t eo;
-    gpm_endpoints_opt_default(&eo);
+    gpm_endpoints_opts_t eo;
+    gpm_endpoints_opts_init(&eo);
     eo.max_per_pair = 2;
     gpm_endpoint_t *ep = NULL;
     size_t n = 0;

@@ -71,8 +71,8 @@ static void test_endpoints_known_minima(void **state)
     assert_near(mu_x, sx / (2 * T), 1e-12);
     assert_near(mu_v, 0.1, 1e-15);
 
-    gpm_endpoints_opt_t o;
-    gpm_endpoints_opt_default(&o);
+    gpm_endpoints_opts_t o;
+    gpm_endpoints_opts_init(&o);
     assert_int_equal(o.min_separation, 10);
     gpm_endpoint_t *e = NULL;
     size_t n = 0;
@@ -133,8 +133,8 @@ static void test_endpoints_velocity_term(void **state)
     build(&X, &V, action, seq, h_of, 0.005);
     double mu_x, mu_v;
     assert_int_equal(gpm_endpoints_means(&X, &V, &mu_x, &mu_v), 0);
-    gpm_endpoints_opt_t o;
-    gpm_endpoints_opt_default(&o);
+    gpm_endpoints_opts_t o;
+    gpm_endpoints_opts_init(&o);
     gpm_endpoint_t *e = NULL;
     size_t n = 0;
     assert_int_equal(gpm_endpoints_find(&X, &V, action, seq, 2, &o, &e, &n), 0);
@@ -200,8 +200,8 @@ static void test_endpoints_crossing_and_pairs(void **state)
         GPM_AT(&V, r, 0) = vx;
         GPM_AT(&V, r, 1) = vy;
     }
-    gpm_endpoints_opt_t o;
-    gpm_endpoints_opt_default(&o);
+    gpm_endpoints_opts_t o;
+    gpm_endpoints_opts_init(&o);
     o.max_per_pair = 0; /* no cap: every surviving minimum shows */
     gpm_endpoint_t *e = NULL;
     size_t n = 0;
@@ -256,8 +256,8 @@ static void test_endpoints_separation_rules(void **state)
         }
         GPM_AT(&V, r, 0) = 0.1;
     }
-    gpm_endpoints_opt_t o;
-    gpm_endpoints_opt_default(&o);
+    gpm_endpoints_opts_t o;
+    gpm_endpoints_opts_init(&o);
     gpm_endpoint_t *e = NULL;
     size_t n = 0;
     assert_int_equal(gpm_endpoints_find(&X, &V, action, seq, 3, &o, &e, &n), 0);
@@ -303,8 +303,8 @@ static void test_endpoints_plateau(void **state)
         }
         GPM_AT(&V, r, 0) = 0.1;
     }
-    gpm_endpoints_opt_t o;
-    gpm_endpoints_opt_default(&o);
+    gpm_endpoints_opts_t o;
+    gpm_endpoints_opts_init(&o);
     gpm_endpoint_t *e = NULL;
     size_t n = 0;
     assert_int_equal(gpm_endpoints_find(&X, &V, action, seq, 2, &o, &e, &n), 0);
@@ -333,8 +333,8 @@ static void test_endpoints_bad_input(void **state)
     gpm_mat_t X = GPM_MAT_INIT, V = GPM_MAT_INIT;
     int action[2 * T], seq[3];
     build(&X, &V, action, seq, h_of, 0);
-    gpm_endpoints_opt_t o;
-    gpm_endpoints_opt_default(&o);
+    gpm_endpoints_opts_t o;
+    gpm_endpoints_opts_init(&o);
     gpm_endpoint_t *e = NULL;
     size_t n = 0;
     action[5] = 1; /* action changes inside sequence 0 */
@@ -345,12 +345,12 @@ static void test_endpoints_bad_input(void **state)
     assert_int_equal(gpm_endpoints_find(&X, &V, action, seq, 2, &o, &e, &n), GPM_EUSAGE);
     seq[2] = 2 * T;
     o.min_separation = -1;
-    assert_int_equal(gpm_endpoints_opt_check(&o), GPM_EUSAGE);
+    assert_int_equal(gpm_endpoints_opts_check(&o), GPM_EUSAGE);
     assert_int_equal(gpm_endpoints_find(&X, &V, action, seq, 2, &o, &e, &n), GPM_EUSAGE);
-    gpm_endpoints_opt_default(&o);
+    gpm_endpoints_opts_init(&o);
     o.max_cells = 100; /* 60 x 60 grid is over the cap */
     assert_int_equal(gpm_endpoints_find(&X, &V, action, seq, 2, &o, &e, &n), GPM_ENOMEM);
-    gpm_endpoints_opt_default(&o);
+    gpm_endpoints_opts_init(&o);
     GPM_AT(&V, 3, 1) = NAN;
     assert_int_equal(gpm_endpoints_find(&X, &V, action, seq, 2, &o, &e, &n), GPM_EDATA);
     gpm_mat_destroy(&V);

@@ -196,21 +196,21 @@ static void make_points(gpm_mat_t *X, const double (*p)[2], int n)
 static void test_mgraph_options(void **state)
 {
     (void)state;
-    gpm_mgraph_opt_t o;
-    gpm_mgraph_opt_default(&o);
+    gpm_mgraph_opts_t o;
+    gpm_mgraph_opts_init(&o);
     assert_int_equal(o.k_nearest, 8);
     assert_true(o.w_d == 1 && o.w_a == 3 && o.w_l == 1);
-    assert_int_equal(gpm_mgraph_opt_check(&o), 0);
+    assert_int_equal(gpm_mgraph_opts_check(&o), 0);
     o.k_nearest = 0;
-    assert_int_equal(gpm_mgraph_opt_check(&o), GPM_EUSAGE);
+    assert_int_equal(gpm_mgraph_opts_check(&o), GPM_EUSAGE);
     o.radius = 1.5;
-    assert_int_equal(gpm_mgraph_opt_check(&o), 0);
+    assert_int_equal(gpm_mgraph_opts_check(&o), 0);
     o.w_a = -1;
-    assert_int_equal(gpm_mgraph_opt_check(&o), GPM_EUSAGE);
+    assert_int_equal(gpm_mgraph_opts_check(&o), GPM_EUSAGE);
     o.w_a = 0;
     o.w_d = 0;
     o.w_l = 0;
-    assert_int_equal(gpm_mgraph_opt_check(&o), GPM_EUSAGE);
+    assert_int_equal(gpm_mgraph_opts_check(&o), GPM_EUSAGE);
 
     /* bad data */
     const double pts[2][2] = {{0, 0}, {1, 0}};
@@ -218,7 +218,7 @@ static void test_mgraph_options(void **state)
     make_points(&X, pts, 2);
     double s2[2] = {0, -1};
     gpm_mgraph_t *mg = NULL;
-    gpm_mgraph_opt_default(&o);
+    gpm_mgraph_opts_init(&o);
     assert_int_equal(gpm_mgraph_build(&mg, &X, s2, &o), GPM_EDATA);
     assert_null(mg);
     s2[1] = 0;
@@ -236,8 +236,8 @@ static void test_mgraph_junction_prefers_straight(void **state)
     gpm_mat_t X = GPM_MAT_INIT;
     make_points(&X, pts, 4);
     const double s2[4] = {0.1, 0.2, 0.3, 0.4};
-    gpm_mgraph_opt_t o;
-    gpm_mgraph_opt_default(&o);
+    gpm_mgraph_opts_t o;
+    gpm_mgraph_opts_init(&o);
     o.k_nearest = 0;
     o.radius = 1.5; /* every pair but (0, 2) */
     gpm_mgraph_t *mg = NULL;
@@ -269,8 +269,8 @@ static void test_mgraph_means_brute_force(void **state)
     const double s2[6] = {0, 0.5, 1, 2, 0.25, 0.125};
     gpm_mat_t X = GPM_MAT_INIT;
     make_points(&X, pts, 6);
-    gpm_mgraph_opt_t o;
-    gpm_mgraph_opt_default(&o);
+    gpm_mgraph_opts_t o;
+    gpm_mgraph_opts_init(&o);
     o.k_nearest = 0;
     o.radius = 1.3;
     gpm_mgraph_t *mg = NULL;
@@ -318,8 +318,8 @@ static void test_mgraph_variance_penalty(void **state)
     const double pts[4][2] = {{0, 0}, {2, 0}, {1, 1}, {1, -1}};
     gpm_mat_t X = GPM_MAT_INIT;
     make_points(&X, pts, 4);
-    gpm_mgraph_opt_t o;
-    gpm_mgraph_opt_default(&o);
+    gpm_mgraph_opts_t o;
+    gpm_mgraph_opts_init(&o);
     o.k_nearest = 0;
     o.radius = 1.5; /* no direct A-B segment, no P-Q segment */
     for (int swap = 0; swap < 2; swap++) {
@@ -364,8 +364,8 @@ static void test_mgraph_search_prefers_straight(void **state)
     const double s2[6] = {0};
     gpm_mat_t X = GPM_MAT_INIT;
     make_points(&X, pts, 6);
-    gpm_mgraph_opt_t o;
-    gpm_mgraph_opt_default(&o);
+    gpm_mgraph_opts_t o;
+    gpm_mgraph_opts_init(&o);
     o.k_nearest = 0;
     o.radius = 2.1;
     o.w_d = 0;
@@ -399,8 +399,8 @@ static void test_mgraph_knn_chain(void **state)
     const double s2[5] = {0.1, 0.2, 0.1, 0.3, 0.1};
     gpm_mat_t X = GPM_MAT_INIT;
     make_points(&X, pts, 5);
-    gpm_mgraph_opt_t o;
-    gpm_mgraph_opt_default(&o);
+    gpm_mgraph_opts_t o;
+    gpm_mgraph_opts_init(&o);
     o.k_nearest = 1;
     gpm_mgraph_t *mg = NULL;
     assert_int_equal(gpm_mgraph_build(&mg, &X, s2, &o), 0);
@@ -474,8 +474,8 @@ static void test_mgraph_knn_brute_force(void **state)
         }
         for (int i = 0; i < M; i++)
             for (int j = 0; j < M; j++) nseg += adj[i][j];
-        gpm_mgraph_opt_t o;
-        gpm_mgraph_opt_default(&o);
+        gpm_mgraph_opts_t o;
+        gpm_mgraph_opts_init(&o);
         o.k_nearest = k;
         gpm_mgraph_t *mg = NULL;
         assert_int_equal(gpm_mgraph_build(&mg, &X, s2, &o), 0);

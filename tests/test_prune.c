@@ -23,7 +23,7 @@ static const gpm_prune_item_t items[] = {
 };
 enum { N_ITEMS = sizeof items / sizeof items[0] };
 
-static void expect_keep(const gpm_prune_opt_t *o, const size_t *want, size_t n_want)
+static void expect_keep(const gpm_prune_opts_t *o, const size_t *want, size_t n_want)
 {
     size_t *keep = NULL, nk = 0;
     assert_int_equal(gpm_prune_select(items, N_ITEMS, o, &keep, &nk), 0);
@@ -35,8 +35,8 @@ static void expect_keep(const gpm_prune_opt_t *o, const size_t *want, size_t n_w
 static void test_prune_top1(void **state)
 {
     (void)state;
-    gpm_prune_opt_t o;
-    gpm_prune_opt_default(&o);
+    gpm_prune_opts_t o;
+    gpm_prune_opts_init(&o);
     assert_int_equal(o.per_pair, 1);
     assert_int_equal(o.distinct_ends, 0);
     /* pairs in order (0,1), (0,2), (1,0) */
@@ -46,8 +46,8 @@ static void test_prune_top1(void **state)
 static void test_prune_top3_ties(void **state)
 {
     (void)state;
-    gpm_prune_opt_t o;
-    gpm_prune_opt_default(&o);
+    gpm_prune_opts_t o;
+    gpm_prune_opts_init(&o);
     o.per_pair = 3;
     /* 0->1: 2 (1.0), then 6 (2.0, start 1) before 3 (2.0, start 4); 1 (3.0) is the fourth */
     expect_keep(&o, (const size_t[]){2, 6, 3, 5, 4, 7, 0}, 7);
@@ -58,8 +58,8 @@ static void test_prune_top3_ties(void **state)
 static void test_prune_distinct_ends(void **state)
 {
     (void)state;
-    gpm_prune_opt_t o;
-    gpm_prune_opt_default(&o);
+    gpm_prune_opts_t o;
+    gpm_prune_opts_init(&o);
     o.per_pair = 3;
     o.distinct_ends = 1;
     /* 0->1: keep 2 (1 -> 3); 6 shares start 1, skipped; 3 (4 -> 2) is new; 1 shares start 1.
@@ -70,17 +70,17 @@ static void test_prune_distinct_ends(void **state)
 static void test_prune_bad_input(void **state)
 {
     (void)state;
-    gpm_prune_opt_t o;
-    gpm_prune_opt_default(&o);
+    gpm_prune_opts_t o;
+    gpm_prune_opts_init(&o);
     o.per_pair = 0;
     size_t *keep = NULL, nk = 0;
-    assert_int_equal(gpm_prune_opt_check(&o), GPM_EUSAGE);
+    assert_int_equal(gpm_prune_opts_check(&o), GPM_EUSAGE);
     assert_int_equal(gpm_prune_select(items, N_ITEMS, &o, &keep, &nk), GPM_EUSAGE);
     assert_null(keep);
-    gpm_prune_opt_default(&o);
+    gpm_prune_opts_init(&o);
     o.distinct_ends = 2;
-    assert_int_equal(gpm_prune_opt_check(&o), GPM_EUSAGE);
-    gpm_prune_opt_default(&o);
+    assert_int_equal(gpm_prune_opts_check(&o), GPM_EUSAGE);
+    gpm_prune_opts_init(&o);
     gpm_prune_item_t bad[2] = {{0, 1, 0, 1, 1.0}, {0, 1, 0, 2, INFINITY}};
     assert_int_equal(gpm_prune_select(bad, 2, &o, &keep, &nk), GPM_EDATA);
     assert_int_equal(gpm_prune_select(bad, 0, &o, &keep, &nk), 0);

@@ -406,7 +406,7 @@ static void run_mirror(double side)
         gpm_mgraph_t *mg = NULL;
         const int ex[] = {1, 8, 8, 9, 9, 4, 1, 10, 10, 11, 11, 4};
         const int X_ = GPM_MGRAPH_EXTRA_ONLY, group[12] = {0, 0, 0, 1, 1, 1, 0, 0, X_, X_, X_, X_}; /* as the stage */
-        gpm_mgraph_opt_t go = o.graph;
+        gpm_mgraph_opts_t go = o.graph;
         go.extra_directed = 1;
         assert_int_equal(gpm_mgraph_build_extra(&mg, &P, s2, &go, ex, 6, group), 0);
         const int other[] = {1, far0, far0 + 1, 4};
@@ -466,8 +466,8 @@ static void test_extra_segments(void **state)
     assert_int_equal(gpm_mat_init(&X, 4, 1), 0);
     for (int i = 0; i < 4; i++) GPM_AT(&X, i, 0) = 10.0 * i;
     double s2[4] = {0, 0, 0, 0};
-    gpm_mgraph_opt_t opt;
-    gpm_mgraph_opt_default(&opt);
+    gpm_mgraph_opts_t opt;
+    gpm_mgraph_opts_init(&opt);
     opt.k_nearest = 0;
     opt.radius = 1;
     gpm_mgraph_t *mg = NULL;
