@@ -14,18 +14,7 @@
 #include "pipeline.h"
 #include "prior.h"
 #include "synth.h"
-
-static gpm_clip_t *synth(gpm_synth_action_t a, double seconds, unsigned long seed)
-{
-    gpm_synth_opts_t o;
-    gpm_clip_t *c = NULL;
-    gpm_synth_opts_init(&o);
-    o.action = a;
-    o.seconds = seconds;
-    o.seed = seed;
-    assert_int_equal(gpm_synth_clip(&o, &c), 0);
-    return c;
-}
+#include "fixture.h"
 
 /* End points from eq. (1) on the fitted model, without the endpoints stage. */
 static void add_endpoints(gpm_model_t *m)
@@ -64,7 +53,7 @@ static void add_endpoints(gpm_model_t *m)
 static void test_constrain_criterion(void **state)
 {
     (void)state;
-    gpm_clip_t *clips[2] = {synth(GPM_SYNTH_WALK, 3, 1), synth(GPM_SYNTH_JOG, 3, 2)};
+    gpm_clip_t *clips[2] = {fx_synth(GPM_SYNTH_WALK, 3, 1), fx_synth(GPM_SYNTH_JOG, 3, 2)};
     const char *actions[2] = {"walk", "jog"};
     gpm_pipeline_opts_t o;
     gpm_pipeline_opts_init(&o);
@@ -80,11 +69,7 @@ static void test_constrain_criterion(void **state)
     assert_int_equal(gpm_constrain_figures(m, np, (const int (*)[2])pairs, &before), 0);
     /* the baseline: the same refit without constraints */
     {
-        gpm_model_t *b = NULL;
-        gpm_str_t t = GPM_STR_INIT;
-        assert_int_equal(gpm_model_write(m, &t), 0);
-        assert_int_equal(gpm_model_parse("base.xml", t.s, t.l, &b), 0);
-        gpm_str_free(&t);
+        gpm_model_t *b = fx_model_copy(m);
         free(b->endpoints);
         b->endpoints = NULL;
         b->nendpoints = 0;

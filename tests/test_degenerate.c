@@ -15,18 +15,7 @@
 #include "pipeline.h"
 #include "strbuf.h"
 #include "synth.h"
-
-static gpm_clip_t *synth(gpm_synth_action_t a, double seconds, unsigned long seed)
-{
-    gpm_synth_opts_t o;
-    gpm_clip_t *c = NULL;
-    gpm_synth_opts_init(&o);
-    o.action = a;
-    o.seconds = seconds;
-    o.seed = seed;
-    assert_int_equal(gpm_synth_clip(&o, &c), 0);
-    return c;
-}
+#include "fixture.h"
 
 /* Each stage in turn; stops at the first clear error. Returns how many stages succeeded. */
 static int run_stages(gpm_model_t *m, const gpm_pipeline_opts_t *o)
@@ -79,7 +68,7 @@ static void fit_and_run(gpm_clip_t **clips, int n, const char *what)
 static void test_duplicated_frames(void **state)
 {
     (void)state;
-    gpm_clip_t *a = synth(GPM_SYNTH_WALK, 2, 1), *b = synth(GPM_SYNTH_JOG, 2, 2);
+    gpm_clip_t *a = fx_synth(GPM_SYNTH_WALK, 2, 1), *b = fx_synth(GPM_SYNTH_JOG, 2, 2);
     /* every frame twice: coincident latent points, singular kernels without jitter */
     gpm_clip_t *c[2];
     for (int k = 0; k < 2; k++) {
@@ -100,7 +89,7 @@ static void test_duplicated_frames(void **state)
 static void test_huge_values(void **state)
 {
     (void)state;
-    gpm_clip_t *c[2] = {synth(GPM_SYNTH_WALK, 2, 1), synth(GPM_SYNTH_JOG, 2, 2)};
+    gpm_clip_t *c[2] = {fx_synth(GPM_SYNTH_WALK, 2, 1), fx_synth(GPM_SYNTH_JOG, 2, 2)};
     for (int k = 0; k < 2; k++) {
         /* lengths in units a million times too small: positions around 1e8 */
         gpm_skeleton_t *s = c[k]->skel;
@@ -120,7 +109,7 @@ static void test_constant_clip(void **state)
     /* both clips hold one pose for every frame: every feature column is constant */
     gpm_clip_t *c[2];
     for (int k = 0; k < 2; k++) {
-        gpm_clip_t *src = synth(k ? GPM_SYNTH_JOG : GPM_SYNTH_WALK, 1, 1);
+        gpm_clip_t *src = fx_synth(k ? GPM_SYNTH_JOG : GPM_SYNTH_WALK, 1, 1);
         size_t nc = (size_t)src->skel->nchan;
         for (int f = 1; f < src->nframes; f++) memcpy(src->data + (size_t)f * nc, src->data, nc * sizeof(double));
         c[k] = src;
@@ -133,7 +122,7 @@ static void test_constant_clip(void **state)
 static void test_single_frame(void **state)
 {
     (void)state;
-    gpm_clip_t *a = synth(GPM_SYNTH_WALK, 1, 1);
+    gpm_clip_t *a = fx_synth(GPM_SYNTH_WALK, 1, 1);
     gpm_clip_t *one = gpm_clip_init(gpm_skeleton_dup(a->skel), 1, a->frame_time);
     memcpy(one->data, a->data, (size_t)a->skel->nchan * sizeof(double));
     one->source = gpm_strdup("one.bvh");

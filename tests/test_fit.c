@@ -11,24 +11,12 @@
 #include "pipeline.h"
 #include "strbuf.h"
 #include "synth.h"
-
-static gpm_clip_t *synth(gpm_synth_action_t a, double seconds, unsigned long seed)
-{
-    gpm_synth_opts_t o;
-    gpm_clip_t *c = NULL;
-    gpm_synth_opts_init(&o);
-    o.action = a;
-    o.seconds = seconds;
-    o.seed = seed;
-    assert_int_equal(gpm_synth_clip(&o, &c), 0);
-    c->source = gpm_strdup(a == GPM_SYNTH_JOG ? "jog.bvh" : "walk.bvh");
-    return c;
-}
+#include "fixture.h"
 
 static void test_fit_synth(void **state)
 {
     (void)state;
-    gpm_clip_t *clips[2] = {synth(GPM_SYNTH_WALK, 3, 1), synth(GPM_SYNTH_JOG, 3, 2)};
+    gpm_clip_t *clips[2] = {fx_synth(GPM_SYNTH_WALK, 3, 1), fx_synth(GPM_SYNTH_JOG, 3, 2)};
     const char *actions[2] = {"walk", "jog"};
     gpm_pipeline_opts_t o;
     gpm_pipeline_opts_init(&o);
@@ -82,7 +70,7 @@ static void test_fit_synth(void **state)
 static void test_fit_deterministic(void **state)
 {
     (void)state;
-    gpm_clip_t *clips[2] = {synth(GPM_SYNTH_WALK, 2, 1), synth(GPM_SYNTH_JOG, 2, 2)};
+    gpm_clip_t *clips[2] = {fx_synth(GPM_SYNTH_WALK, 2, 1), fx_synth(GPM_SYNTH_JOG, 2, 2)};
     const char *actions[2] = {"walk", "jog"};
     gpm_pipeline_opts_t o;
     gpm_pipeline_opts_init(&o);
@@ -105,7 +93,7 @@ static void test_fit_deterministic(void **state)
 static void test_fit_skeleton_mismatch(void **state)
 {
     (void)state;
-    gpm_clip_t *clips[2] = {synth(GPM_SYNTH_WALK, 1, 1), synth(GPM_SYNTH_JOG, 1, 2)};
+    gpm_clip_t *clips[2] = {fx_synth(GPM_SYNTH_WALK, 1, 1), fx_synth(GPM_SYNTH_JOG, 1, 2)};
     const char *actions[2] = {"walk", "jog"};
     free(clips[1]->skel->joints[3].name);
     clips[1]->skel->joints[3].name = gpm_strdup("LeftKnee");

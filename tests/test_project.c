@@ -15,73 +15,9 @@
 #include "interpolate.h"
 #include "project.h"
 #include "synth.h"
+#include "fixture.h"
 
 #define PI 3.14159265358979323846
-
-/* A stage-CONSTRAINED model of the clips (one sequence each), X a smooth curve per sequence. */
-static gpm_model_t *make_model(gpm_clip_t **clips, int n, const char *const *actions)
-{
-    gpm_model_t *m = gpm_model_init();
-    assert_non_null(m);
-    assert_int_equal(gpm_layout_build((const gpm_clip_t *const *)clips, n, 1e-6, &m->layout), 0);
-    m->skel = gpm_skeleton_dup(clips[0]->skel);
-    assert_non_null(m->skel);
-    m->seq = calloc((size_t)n, sizeof *m->seq);
-    assert_non_null(m->seq);
-    m->nseq = n;
-    int N = 0;
-    for (int c = 0; c < n; c++) N += clips[c]->nframes;
-    int D = m->layout.ndims;
-    assert_int_equal(gpm_mat_init(&m->Y, N, D), 0);
-    assert_int_equal(gpm_mat_init(&m->X, N, 2), 0);
-    int r = 0;
-    for (int c = 0; c < n; c++) {
-        gpm_mat_t R = GPM_MAT_INIT;
-        gpm_model_seq_t *S = &m->seq[c];
-        assert_int_equal(gpm_feature_encode(&m->layout, clips[c], &R, &S->origin), 0);
-        S->action = strdup(actions[c]);
-        S->first = 1;
-        S->last = clips[c]->nframes;
-        S->start = r;
-        S->nframes = clips[c]->nframes;
-        for (int t = 0; t < R.rows; t++, r++) {
-            for (int d = 0; d < D; d++) GPM_AT(&m->Y, r, d) = GPM_AT(&R, t, d);
-            double th = 2 * PI * t / R.rows;
-            GPM_AT(&m->X, r, 0) = 3.0 * c + cos(th);
-            GPM_AT(&m->X, r, 1) = sin(th);
-        }
-        gpm_mat_destroy(&R);
-    }
-    m->D = D;
-    m->W = malloc((size_t)D * sizeof *m->W);
-    for (int d = 0; d < D; d++) m->W[d] = 1;
-    m->theta[0] = m->theta[1] = 1;
-    m->theta[2] = 100;
-    m->thetad[0] = 0.1;
-    m->thetad[1] = m->thetad[2] = 1;
-    m->thetad[3] = 100;
-    m->stage = GPM_STAGE_CONSTRAINED;
-    return m;
-}
-
-/* X := two fixed linear projections of the centred poses, each scaled to unit spread, so that
- * pose -> latent is a smooth function (a GP can near-interpolate it). */
-static void latent_from_poses(gpm_model_t *m)
-{
-    int N = m->Y.rows, D = m->D;
-    for (int c = 0; c < 2; c++) {
-        double s = 0, s2 = 0;
-        for (int r = 0; r < N; r++) {
-            double v = 0;
-            for (int d = 0; d < D; d++) v += GPM_AT(&m->Y, r, d) * (c ? sin(1.7 * d + 0.3) : cos(0.9 * d));
-            GPM_AT(&m->X, r, c) = v;
-            s += v;
-            s2 += v * v;
-        }
-        double mu = s / N, sd = sqrt(s2 / N - mu * mu);
-        for (int r = 0; r < N; r++) GPM_AT(&m->X, r, c) = (GPM_AT(&m->X, r, c) - mu) / sd;
-    }
-}
 
 /* Median distance between latent points of consecutive frames. */
 static double step_scale(const gpm_model_t *m)
@@ -113,13 +49,13 @@ static gpm_model_t *synth_model(void)
     assert_int_equal(gpm_synth_clip(&so, &c[1]), 0);
     assert_int_equal(c[0]->nframes, 60);
     static const char *const act[2] = {"walk", "jog"};
-    gpm_model_t *m = make_model(c, 2, act);
+    gpm_model_t *m = fx_model_from_clips(c, 2, act);
     gpm_clip_destroy(c[0]);
     gpm_clip_destroy(c[1]);
     m->endpoints = calloc(1, sizeof *m->endpoints);
     m->endpoints[0] = (gpm_model_endpoint_t){0, 30, 1, 30, 0.5};
     m->nendpoints = 1;
-    latent_from_poses(m);
+    fx_latent_from_poses(m);
     return m;
 }
 

@@ -14,6 +14,7 @@
 #include "constrain.h"
 #include "pipeline.h"
 #include "simulate.h"
+#include "fixture.h"
 #include "strbuf.h"
 
 /* mean distance of each simulated pose to its nearest training pose, over the training spread;
@@ -108,11 +109,7 @@ static void test_real_run_walk(void **state)
     assert_int_equal(gpm_constrain_pairs(m, &pairs, &np), 0);
     gpm_constrain_figures_t before, after;
     {   /* the baseline: the same refit without constraints */
-        gpm_model_t *b = NULL;
-        gpm_str_t t = GPM_STR_INIT;
-        assert_int_equal(gpm_model_write(m, &t), 0);
-        assert_int_equal(gpm_model_parse("base.xml", t.s, t.l, &b), 0);
-        gpm_str_free(&t);
+        gpm_model_t *b = fx_model_copy(m);
         free(b->endpoints);
         b->endpoints = NULL;
         b->nendpoints = 0;
