@@ -8,7 +8,7 @@
 
 static const gpm_cmd_t commands[] = {
     {"diff", gpm_cmd_diff, "compare two model files: first differing element beyond a tolerance", "Model"},
-    {"fit", gpm_cmd_fit, "fit a GPDM (latent points, kernels) to a matrix of observations", "Model"},
+    {"fit", gpm_cmd_fit, "fit a GPDM to clips grouped by action, or to a text matrix", "Model"},
     {"simulate", gpm_cmd_simulate, "roll the learned dynamics out from a frame and write the motion as BVH", "Model"},
     {"info", gpm_cmd_info, "skeleton, frames, frame rate, units and up axis of clips", "Mocap"},
     {"convert", gpm_cmd_convert, "BVH or ASF/AMC to BVH: rotation order, frame rate, scale", "Mocap"},
