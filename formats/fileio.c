@@ -71,7 +71,7 @@ int gpm_file_slurp(const char *path, char **out, size_t *outlen)
         if (len > file_max) {
             free(buf);
             gzclose(gz);
-            return gpm_error(GPM_ENOMEM, "%s: larger than the %zu-byte input cap (--max-input)",
+            return gpm_error(GPM_ENOMEM, "%s: larger than the %zu-byte input cap (--max-input MB)",
                              path, file_max);
         }
     }

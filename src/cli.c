@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fileio.h"
 #include "gpdm.h"
 #include "strbuf.h"
 
@@ -71,8 +72,20 @@ int gpm_cli_common_opt(const char *cmd, int c, const char *arg, gpm_common_opts_
         gpm_gpdm_set_max_bytes((size_t)(gb * 1073741824.0));
         return 1;
     }
+    case 1005: return gpm_cli_max_input(cmd, arg) < 0 ? -1 : 1;
     default: return 0;
     }
+}
+
+int gpm_cli_max_input(const char *cmd, const char *arg)
+{
+    double mb;
+    if (gpm_cli_parse_double(arg, &mb) < 0 || mb <= 0 || mb > 1e9) {
+        gpm_cli_usage(cmd, "--max-input expects a positive number of MB, found '%s'", arg);
+        return -1;
+    }
+    gpm_file_set_max((size_t)(mb * 1048576.0));
+    return 0;
 }
 
 void gpm_cli_apply(const gpm_common_opts_t *o)

@@ -36,6 +36,7 @@ typedef struct {
     {"seed", required_argument, NULL, 1002}, \
     {"no-provenance", no_argument, NULL, 1003}, \
     {"max-memory", required_argument, NULL, 1004}, \
+    {"max-input", required_argument, NULL, 1005}, \
     {"help", no_argument, NULL, 'h'}
 
 #define GPM_COMMON_SHORTOPTS "o:vqh"
@@ -47,6 +48,7 @@ typedef struct {
     "      --seed N        random seed [1]\n" \
     "      --no-provenance omit the command line and version from output files\n" \
     "      --max-memory GB refuse fits whose N x N matrices need more [16]\n" \
+    "      --max-input MB  refuse input files larger than this, after gunzip [2048]\n" \
     "  -h, --help          this help\n"
 
 void gpm_common_opts_init(gpm_common_opts_t *o);
@@ -62,6 +64,9 @@ void gpm_cli_error(const char *cmd, const char *fmt, ...) GPM_FORMAT(2, 3);
 int gpm_cli_fail(const char *cmd, int status);
 /* Usage error: message, a hint to run --help, exit code 2. */
 int gpm_cli_usage(const char *cmd, const char *fmt, ...) GPM_FORMAT(2, 3);
+
+/* --max-input MB: set the input size cap (formats/fileio.h). 0 ok, -1 bad value (usage printed). */
+int gpm_cli_max_input(const char *cmd, const char *arg);
 
 /* Strict integer / double option parsing (whole string, finite, in range). 0 ok, -1 bad. */
 int gpm_cli_parse_long(const char *s, long lo, long hi, long *out);

@@ -36,6 +36,7 @@ int gpm_mocap_opt(const char *cmd, int c, const char *arg, gpm_mocap_opts_t *o)
             return -1;
         }
         return 1;
+    case 2005: return gpm_cli_max_input(cmd, arg) < 0 ? -1 : 1;
     default: return 0;
     }
 }
@@ -47,7 +48,8 @@ void gpm_mocap_opts_help(FILE *fp, const gpm_mocap_opts_t *d)
             "      --input-fps F   frame rate of AMC input [%g]\n"
             "      --unit U        BVH length unit when the file cannot say: m, cm, mm, inch or\n"
             "                      metres per unit [%s]\n"
-            "      --up AXIS       up axis x, y or z [%s]\n",
+            "      --up AXIS       up axis x, y or z [%s]\n"
+            "      --max-input MB  refuse input files larger than this, after gunzip [2048]\n",
             d->input_fps, d->unit_m > 0 ? "set" : "guessed from the figure's height",
             d->up < 0 ? "detected" : d->up == 0 ? "x" : d->up == 1 ? "y" : "z");
 }

@@ -11,7 +11,8 @@
     {"asf", required_argument, NULL, 2001}, \
     {"input-fps", required_argument, NULL, 2002}, \
     {"unit", required_argument, NULL, 2003}, \
-    {"up", required_argument, NULL, 2004}
+    {"up", required_argument, NULL, 2004}, \
+    {"max-input", required_argument, NULL, 2005}
 
 /* 1 handled, 0 not a mocap option, -1 bad value (usage message printed). */
 int gpm_mocap_opt(const char *cmd, int c, const char *arg, gpm_mocap_opts_t *o);

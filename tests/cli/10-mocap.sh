@@ -47,3 +47,7 @@ done
 # a fit too big for the memory cap is refused up front, with the figure it would need
 expect 1 "needs about [0-9.]+ MiB .* cap" "$G" build --action walk "$T/walk.bvh" --action jog "$T/jog.bvh" --max-memory 0.0001 -o "$T/big.xml"
 absent "$T/big.xml" "fit over the memory cap"
+# the input size cap, checked before parsing, overridable
+expect 1 "input cap \(--max-input MB\)" "$G" convert --max-input 0.001 "$T/walk.bvh" "$T/capped.bvh"
+absent "$T/capped.bvh" "input over --max-input"
+expect 0 "" "$G" convert --max-input 100 "$T/walk.bvh" "$T/capped.bvh"
