@@ -17,6 +17,16 @@ add() { # name gpmgm-convert-args...
 }
 "$G" synth --action walk --seconds 2 -o "$T/synth-src.bvh"
 add synth-walk "$T/synth-src.bvh"
+# the transition clips the pipeline exports, as they are written (no convert)
+"$G" synth --action walk --seconds 4 -o "$T/w.bvh"
+"$G" synth --action jog --seconds 4 --seed 2 --start 150,0 -o "$T/j.bvh"
+"$G" build -q --action walk "$T/w.bvh" --action jog "$T/j.bvh" -S 15 --iters 100 -o "$T/m.xml" -d "$T/clips"
+for c in "$T"/clips/*.bvh; do
+    n=transition-$(basename "$c" .bvh)
+    cp "$c" "$T/$n.bvh"
+    "$G" info --positions "$T/$n.tsv" "$T/$n.bvh" >/dev/null
+    args="$args $T/$n.bvh $T/$n.tsv"
+done
 if [ -d "$MOCAP_DIR" ]; then
     add cmu16_15-amc "$MOCAP_DIR/cmu/16/16_15.amc:1-240"
     add bandai-walk "$MOCAP_DIR/bvh/bandai/ds1_normal/dataset-1_walk_normal_001.bvh"
