@@ -3,6 +3,7 @@
 #include <errno.h>
 #include <limits.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -1196,27 +1197,42 @@ static int check_root(const ld_t *ld, xmlNode *root)
     return rc;
 }
 
-static int validate(const char *path, xmlDocPtr doc)
+/* The embedded schema, compiled once per process: compiling it took most of a load (the fuzzer
+ * ran at 1.8k loads/s). libxml2 allows one compiled schema to serve concurrent validations, each
+ * with its own validation context. */
+static pthread_once_t schema_once = PTHREAD_ONCE_INIT;
+static xmlSchemaPtr schema_compiled;
+static char schema_error[512];
+
+static void compile_schema(void)
 {
     xerr_t se = {"gpmgm-model.xsd (embedded)", 0, 0, ""};
+    xmlSchemaParserCtxtPtr pc = xmlSchemaNewMemParserCtxt(gpm_xsd_gpmgm_model, (int)gpm_xsd_gpmgm_model_len);
+    if (!pc) {
+        snprintf(schema_error, sizeof schema_error, "cannot load the model schema");
+        return;
+    }
+    xmlSchemaSetParserStructuredErrors(pc, schema_serror, &se);
+    schema_compiled = xmlSchemaParse(pc);
+    xmlSchemaFreeParserCtxt(pc);
+    if (!schema_compiled) {
+        xerr_report(&se, "the embedded model schema does not compile");
+        snprintf(schema_error, sizeof schema_error, "%s", gpm_last_error());
+    }
+}
+
+static int validate(const char *path, xmlDocPtr doc)
+{
     xerr_t ve = {path, 0, 0, ""};
     int rc = 0;
-    xmlSchemaParserCtxtPtr pc = xmlSchemaNewMemParserCtxt(gpm_xsd_gpmgm_model, (int)gpm_xsd_gpmgm_model_len);
-    if (!pc) return gpm_error(GPM_ENOMEM, "%s: cannot load the model schema", path);
-    xmlSchemaSetParserStructuredErrors(pc, schema_serror, &se);
-    xmlSchemaPtr schema = xmlSchemaParse(pc);
-    xmlSchemaFreeParserCtxt(pc);
-    if (!schema) return xerr_report(&se, "the embedded model schema does not compile");
-    xmlSchemaValidCtxtPtr vc = xmlSchemaNewValidCtxt(schema);
-    if (!vc) {
-        xmlSchemaFree(schema);
-        return gpm_error(GPM_ENOMEM, "%s: cannot start schema validation", path);
-    }
+    pthread_once(&schema_once, compile_schema);
+    if (!schema_compiled) return gpm_error(GPM_EDATA, "%s: %s", path, schema_error);
+    xmlSchemaValidCtxtPtr vc = xmlSchemaNewValidCtxt(schema_compiled);
+    if (!vc) return gpm_error(GPM_ENOMEM, "%s: cannot start schema validation", path);
     xmlSchemaSetValidStructuredErrors(vc, schema_serror, &ve);
     int v = xmlSchemaValidateDoc(vc, doc);
     if (v != 0) rc = xerr_report(&ve, "does not match the gpmgm-model schema");
     xmlSchemaFreeValidCtxt(vc);
-    xmlSchemaFree(schema);
     return rc;
 }
 
