@@ -1,6 +1,7 @@
 /* graph_stage.c: the graph stage, GPMGM eq. (2) and the observation-space baseline (see
  * graph_stage.h for the exact definitions). */
 #include "graph_stage.h"
+#include "project.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -57,37 +58,6 @@ static void window_rows(const gpm_model_t *m, int s, int f, int S, int *r0, int 
     if (*r1 < *r0) *r1 = *r0;
 }
 
-int gpm_stage_sample_rows(const gpm_model_t *m, int S, int **rows, int *n)
-{
-    const int N = m->X.rows;
-    unsigned char *mark = gpm_calloc((size_t)N + 1, 1);
-    *rows = NULL;
-    *n = 0;
-    if (!mark) return GPM_ENOMEM;
-    for (int e = 0; e < m->nendpoints; e++) {
-        const gpm_model_endpoint_t *E = &m->endpoints[e];
-        int r0, r1;
-        window_rows(m, E->a, E->i, S, &r0, &r1);
-        for (int r = r0; r < r1; r++) mark[r] = 1;
-        window_rows(m, E->b, E->j, S, &r0, &r1);
-        for (int r = r0; r < r1; r++) mark[r] = 1;
-    }
-    int cnt = 0;
-    for (int r = 0; r < N; r++) cnt += mark[r];
-    int *out = gpm_malloc((size_t)cnt + 1, sizeof(int));
-    if (!out) {
-        free(mark);
-        return GPM_ENOMEM;
-    }
-    cnt = 0;
-    for (int r = 0; r < N; r++)
-        if (mark[r]) out[cnt++] = r;
-    free(mark);
-    *rows = out;
-    *n = cnt;
-    return 0;
-}
-
 int gpm_stage_graph_variance(const gpm_model_t *m, int S, const gpm_mat_t *P, double *sigma2)
 {
     int *rows = NULL, n = 0, rc;
@@ -98,7 +68,7 @@ int gpm_stage_graph_variance(const gpm_model_t *m, int S, const gpm_mat_t *P, do
         return gpm_error(GPM_EUSAGE, "graph: the model holds no training poses (Y), the variance over S needs them");
     if (P->cols != m->X.cols)
         return gpm_error(GPM_EUSAGE, "graph: points have %d columns, X has %d", P->cols, m->X.cols);
-    if ((rc = gpm_stage_sample_rows(m, S, &rows, &n)) < 0) return rc;
+    if ((rc = gpm_project_sample_rows(m, S, &rows, &n)) < 0) return rc;
     if (n == 0) {
         for (int r = 0; r < P->rows; r++) sigma2[r] = m->theta[1];
         free(rows);

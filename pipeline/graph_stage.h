@@ -48,10 +48,6 @@ int gpm_stage_seq_actions(const gpm_model_t *m, int *act) GPM_RESULT_USED;
  * rows missing), GPM_ENOMEM. */
 int gpm_stage_augmented_points(const gpm_model_t *m, gpm_mat_t *P) GPM_RESULT_USED;
 
-/* The rows of S (see above) for window half-width S: *rows is a new sorted array (free()) of
- * *n rows of X; the same set as gpm_project_sample_rows. Returns 0 or GPM_ENOMEM. */
-int gpm_stage_sample_rows(const gpm_model_t *m, int S, int **rows, int *n) GPM_RESULT_USED;
-
 /* sigma^2 at each row of P as defined above (sigma2: caller array of P->rows doubles). With no
  * end points (empty S) every variance is theta[1] (the prior variance). The model must hold Y.
  * Returns 0 or a negative code. */

@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "graph_stage.h"
+#include "project.h"
 #include "prior.h"
 #include "strbuf.h"
 #include "synth.h"
@@ -292,7 +293,7 @@ static void test_graph_known_path(void **state)
     /* the variance over S: S is rows 1, 2 (A) and 3, 4 (B) */
     gpm_mat_t P = GPM_MAT_INIT;
     int *rows = NULL, nrows = 0;
-    assert_int_equal(gpm_stage_sample_rows(m, o.S, &rows, &nrows), 0);
+    assert_int_equal(gpm_project_sample_rows(m, o.S, &rows, &nrows), 0);
     assert_int_equal(nrows, 4);
     assert_int_equal(rows[0], 1);
     assert_int_equal(rows[3], 4);
