@@ -578,26 +578,6 @@ static int parse_args(const command_t *c, const stage_t *st, int argc, char **ar
  * wrong stage, say) is a data error: exit 1, not 2. */
 static int data_status(int rc) { return rc == GPM_EUSAGE ? GPM_EDATA : rc; }
 
-/* mkdir -p. 0 or GPM_EIO with the message recorded. */
-static int make_dirs(const char *path)
-{
-    char buf[4096];
-    size_t n = strlen(path);
-    if (n == 0 || n >= sizeof buf) return gpm_error(GPM_EIO, "bad folder name '%s'", path);
-    memcpy(buf, path, n + 1);
-    for (size_t i = 1; i <= n; i++) {
-        if (buf[i] != '/' && buf[i] != '\0') continue;
-        char save = buf[i];
-        buf[i] = '\0';
-        if (mkdir(buf, 0777) != 0 && errno != EEXIST)
-            return gpm_error(GPM_EIO, "cannot create folder '%s': %s", buf, strerror(errno));
-        buf[i] = save;
-    }
-    struct stat st;
-    if (stat(path, &st) != 0 || !S_ISDIR(st.st_mode)) return gpm_error(GPM_EIO, "'%s' is not a folder", path);
-    return 0;
-}
-
 /* Provenance of a model this run wrote from clips: the command line and version, or none. */
 static int set_provenance(gpm_model_t *m, const gpm_common_opts_t *co, int fresh)
 {
@@ -631,9 +611,9 @@ static int run_fit(const args_t *a, gpm_model_t **m)
 
 static int run_export(const gpm_model_t *m, const gpm_pipeline_opts_t *o, const char *dir, const char *index)
 {
-    int rc;
+    /* the stage creates the folder itself, after checking the model, so a refused model leaves
+     * nothing behind */
     char buf[4096];
-    if ((rc = make_dirs(dir)) < 0) return rc;
     if (!index) {
         if ((size_t)snprintf(buf, sizeof buf, "%s/index.tsv", dir) >= sizeof buf)
             return gpm_error(GPM_EUSAGE, "folder name too long: '%s'", dir);

@@ -51,3 +51,6 @@ absent "$T/big.xml" "fit over the memory cap"
 expect 1 "input cap \(--max-input MB\)" "$G" convert --max-input 0.001 "$T/walk.bvh" "$T/capped.bvh"
 absent "$T/capped.bvh" "input over --max-input"
 expect 0 "" "$G" convert --max-input 100 "$T/walk.bvh" "$T/capped.bvh"
+# an export the model's stage refuses leaves no folder behind
+expect 1 "expected refit" "$G" export "$D/model/small.xml" -d "$T/noexport"
+absent "$T/noexport" "refused export"
