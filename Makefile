@@ -109,7 +109,7 @@ $(BUILD)/tests/%: tests/%.c $(CLI_LIB) $(LIB) | $(DEPS_STAMP)
 # Tests: unit binaries (cmocka), then CLI tables and golden outputs, one closing count line.
 test: $(BIN) $(TEST_BINS)
 	$(Q)$(MAKE) --no-print-directory check
-	$(Q)MOCAP_DIR=$(MOCAP_DIR) PEERS_DIR=$(PEERS_DIR) GPMGM=$(BIN) BUILD=$(BUILD) sh tests/run.sh $(TEST_BINS)
+	$(Q)MOCAP_DIR=$(MOCAP_DIR) PEERS_DIR=$(PEERS_DIR) GPMGM=$(BIN) BUILD=$(BUILD) REDO=$(REDO) sh tests/run.sh $(TEST_BINS)
 
 asan:
 	$(MAKE) BUILD=build-asan SANITIZE=address,undefined CFLAGS="-g -O1 -Wall -Wextra" test
