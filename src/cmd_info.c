@@ -1,4 +1,5 @@
 /* cmd_info.c: `gpmgm info FILE...`: what a clip holds, in the units the rest of gpmgm uses. */
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -38,6 +39,41 @@ static const char *unit_name(double u)
     return u > 0 ? "custom" : "unknown";
 }
 
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* The figure's height as captured: the median over (up to 256 evenly spaced) frames of the
+ * joints' extent along the up axis, roots left out (a static root at the origin would count).
+ * The rest pose can mislead: some exporters lay the rest skeleton along X. */
+static double frame_height(const gpm_clip_t *c)
+{
+    const gpm_skeleton_t *s = c->skel;
+    int n = c->nframes < 256 ? c->nframes : 256, up = s->up;
+    double *pos = malloc(sizeof(double) * 3 * (size_t)s->njoints), *ext = malloc(sizeof(double) * (size_t)(n ? n : 1));
+    double h = 0;
+    if (!pos || !ext || n == 0) goto done;
+    for (int k = 0; k < n; k++) {
+        int f = n > 1 ? (int)((long)k * (c->nframes - 1) / (n - 1)) : 0;
+        gpm_skeleton_fk(s, c->data + (size_t)f * (size_t)s->nchan, pos, NULL);
+        double lo = HUGE_VAL, hi = -HUGE_VAL;
+        for (int j = 0; j < s->njoints; j++) {
+            if (s->joints[j].parent < 0) continue;
+            lo = fmin(lo, pos[3 * j + up]);
+            hi = fmax(hi, pos[3 * j + up]);
+        }
+        ext[k] = hi > lo ? hi - lo : 0;
+    }
+    qsort(ext, (size_t)n, sizeof *ext, cmp_double);
+    h = ext[n / 2];
+done:
+    free(pos);
+    free(ext);
+    return h;
+}
+
 static void print_info(const char *spec, const gpm_clip_t *c)
 {
     const gpm_skeleton_t *s = c->skel;
@@ -61,8 +97,9 @@ static void print_info(const char *spec, const gpm_clip_t *c)
     printf("duration\t%.6g s\n", c->nframes * c->frame_time);
     printf("length_unit\t%.9g m (%s)\n", s->unit_m, unit_name(s->unit_m));
     printf("up_axis\t%s\n", axis_name(s->up));
-    if (s->unit_m > 0) printf("height\t%.6g units (%.4g m, rest pose)\n", h, h * s->unit_m);
-    else printf("height\t%.6g units (rest pose)\n", h);
+    double hf = frame_height(c);
+    if (s->unit_m > 0) printf("height\t%.6g units (%.4g m, median over frames; rest pose %.6g)\n", hf, hf * s->unit_m, h);
+    else printf("height\t%.6g units (median over frames; rest pose %.6g)\n", hf, h);
 }
 
 /* World joint positions of every frame, for checks against other tools (make check-blender). */
