@@ -200,6 +200,23 @@ static int node_latent(const gpm_model_t *m, int node, double *x)
     return gpm_eval_node(m, node, NULL, x, NULL, NULL);
 }
 
+/* One legend row's swatch (a short line in the given stroke) and the opening of its label, so
+ * the caller writes only the label text and "</text>". */
+static int legend_swatch(gpm_str_t *out, double lx, double ly, const char *stroke, const char *width)
+{
+    int rc;
+    if ((rc = gpm_str_puts(out, "<line x1=\"")) < 0 || (rc = put_num(out, lx)) < 0 ||
+        (rc = gpm_str_puts(out, "\" y1=\"")) < 0 || (rc = put_num(out, ly + 6)) < 0 ||
+        (rc = gpm_str_puts(out, "\" x2=\"")) < 0 || (rc = put_num(out, lx + 22)) < 0 ||
+        (rc = gpm_str_puts(out, "\" y2=\"")) < 0 || (rc = put_num(out, ly + 6)) < 0 ||
+        (rc = gpm_str_printf(out, "\" stroke=\"%s\" stroke-width=\"%s\"/>\n<text x=\"", stroke, width)) < 0 ||
+        (rc = put_num(out, lx + 28)) < 0 || (rc = gpm_str_puts(out, "\" y=\"")) < 0 ||
+        (rc = put_num(out, ly + 10)) < 0 ||
+        (rc = gpm_str_puts(out, "\" font-family=\"sans-serif\" font-size=\"12\">")) < 0)
+        return rc;
+    return 0;
+}
+
 int gpm_plot_latent(const gpm_model_t *m, const gpm_plot_opts_t *o, gpm_str_t *out)
 {
     gpm_plot_opts_t defaults;
@@ -403,53 +420,19 @@ int gpm_plot_latent(const gpm_model_t *m, const gpm_plot_opts_t *o, gpm_str_t *o
     N(lines * 18 + 10);
     S("\" fill=\"#ffffff\" stroke=\"#888888\" stroke-width=\"0.8\"/>\n");
     for (int a = 0; a < nact; a++, ly += 18) {
-        S("<line x1=\"");
-        N(lx);
-        S("\" y1=\"");
-        N(ly + 6);
-        S("\" x2=\"");
-        N(lx + 22);
-        S("\" y2=\"");
-        N(ly + 6);
-        F("\" stroke=\"%s\" stroke-width=\"2\"/>\n<text x=\"", colour(a));
-        N(lx + 28);
-        S("\" y=\"");
-        N(ly + 10);
-        S("\" font-family=\"sans-serif\" font-size=\"12\">");
+        if ((rc = legend_swatch(out, lx, ly, colour(a), "2")) < 0) goto done;
         E(names[a]);
         S("</text>\n");
     }
     if (anycand) {
-        S("<line x1=\"");
-        N(lx);
-        S("\" y1=\"");
-        N(ly + 6);
-        S("\" x2=\"");
-        N(lx + 22);
-        S("\" y2=\"");
-        N(ly + 6);
-        S("\" stroke=\"#9a9a9a\" stroke-width=\"0.7\"/>\n<text x=\"");
-        N(lx + 28);
-        S("\" y=\"");
-        N(ly + 10);
-        S("\" font-family=\"sans-serif\" font-size=\"12\">interpolated candidates</text>\n");
+        if ((rc = legend_swatch(out, lx, ly, "#9a9a9a", "0.7")) < 0) goto done;
+        S("interpolated candidates</text>\n");
         ly += 18;
     }
     for (int p = 0; p < m->npaths; p++, ly += 18) {
         const gpm_model_path_t *Pa = &m->paths[p];
-        S("<line x1=\"");
-        N(lx);
-        S("\" y1=\"");
-        N(ly + 6);
-        S("\" x2=\"");
-        N(lx + 22);
-        S("\" y2=\"");
-        N(ly + 6);
-        S("\" stroke=\"#111111\" stroke-width=\"2.6\"/>\n<text x=\"");
-        N(lx + 28);
-        S("\" y=\"");
-        N(ly + 10);
-        F("\" font-family=\"sans-serif\" font-size=\"12\">path %d: ", p);
+        if ((rc = legend_swatch(out, lx, ly, "#111111", "2.6")) < 0) goto done;
+        F("path %d: ", p);
         E(Pa->from >= 0 && Pa->from < m->nseq ? m->seq[Pa->from].action : "?");
         S(" -&gt; ");
         E(Pa->to >= 0 && Pa->to < m->nseq ? m->seq[Pa->to].action : "?");
