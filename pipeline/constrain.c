@@ -22,6 +22,7 @@
 #include <cblas.h>
 #include <lapacke.h>
 
+#include "embed.h"
 #include "gpdm.h"
 #include "kernel.h"
 #include "pipeline.h"
@@ -69,11 +70,12 @@ static int action_of(const gpm_model_t *m, int seq, char (*labels)[64], int *nla
     return (*nlabels)++;
 }
 
-/* Leave-one-out residuals of a GP (kernel k, inputs X n x q, centred targets T n x d): for each
- * row, |T_i - mean_{-i}(x_i)|^2 = |(K^-1 T)_i|^2 / (K^-1)_ii^2, the closed form of Rasmussen &
- * Williams eq. 5.12. Interpolating GPs reproduce their training rows, so only a held-out error
- * says how well a latent space organises the data. */
-static int loo_sq(const gpm_kernel_t *k, const gpm_mat_t *X, const gpm_mat_t *T, double *res)
+/* Residuals of a GP (kernel k with white noise of precision beta, inputs X n x q, centred targets
+ * T n x d) at its training rows, from A = K^-1 T: in-sample, |T_i - E[f(x_i)]|^2 = |A_i|^2 / beta^2
+ * (T - (K - I/beta) A = A / beta), the model's own reconstruction, into fit; and held out,
+ * |T_i - mean_{-i}(x_i)|^2 = |A_i|^2 / (K^-1)_ii^2 (Rasmussen & Williams eq. 5.12), into loo. */
+static int residuals_sq(const gpm_kernel_t *k, double beta, const gpm_mat_t *X, const gpm_mat_t *T, double *fit,
+                        double *loo)
 {
     int n = X->rows, q = X->cols, d = T->cols, rc;
     double logdet;
@@ -88,7 +90,8 @@ static int loo_sq(const gpm_kernel_t *k, const gpm_mat_t *X, const gpm_mat_t *T,
     for (int i = 0; i < n; i++) {
         double kii = K[(size_t)i * (size_t)n + (size_t)i], e = 0;
         for (int c = 0; c < d; c++) e += A[(size_t)c * (size_t)n + (size_t)i] * A[(size_t)c * (size_t)n + (size_t)i];
-        res[i] = e / (kii * kii);
+        fit[i] = e / (beta * beta);
+        loo[i] = e / (kii * kii);
     }
 done:
     free(K);
@@ -102,18 +105,18 @@ int gpm_constrain_figures(const gpm_model_t *m, int npairs, const int (*pairs)[2
     gpm_mat_t Yc = GPM_MAT_INIT, Xin = GPM_MAT_INIT, Xout = GPM_MAT_INIT;
     double *mean = gpm_malloc((size_t)D, sizeof(double)), *nn = gpm_malloc((size_t)N, sizeof(double));
     double *ro = gpm_malloc((size_t)N, sizeof(double)), *rd = gpm_malloc((size_t)N, sizeof(double));
+    double *fo = gpm_malloc((size_t)N, sizeof(double)), *fd = gpm_malloc((size_t)N, sizeof(double));
     int *pin = NULL, *pout = NULL, *act = gpm_malloc((size_t)N, sizeof(int));
-    double num_r[16] = {0}, num_s[16] = {0}, den_r[16] = {0}, den_s[16] = {0};
-    char labels[16][64];
+    double num_r[16] = {0}, num_s[16] = {0}, den_r[16] = {0}, den_s[16] = {0}, fit_r[16] = {0}, fit_s[16] = {0};
     int nlabels = 0;
     memset(out, 0, sizeof *out);
-    if (!mean || !nn || !ro || !rd || !act) { rc = GPM_ENOMEM; goto done; }
+    if (!mean || !nn || !ro || !rd || !fo || !fd || !act) { rc = GPM_ENOMEM; goto done; }
     gpm_model_pose_mean(&m->Y, mean);
     if ((rc = gpm_mat_dup(&Yc, &m->Y)) < 0) goto done;
     for (int c = 0; c < D; c++)
         for (int i = 0; i < N; i++) GPM_AT(&Yc, i, c) -= mean[c];
     gpm_kernel_t ko = {GPM_KERNEL_RBF, {m->theta[0], m->theta[1], m->theta[2], 0}};
-    if ((rc = loo_sq(&ko, &m->X, &Yc, ro)) < 0) goto done;
+    if ((rc = residuals_sq(&ko, m->theta[2], &m->X, &Yc, fo, ro)) < 0) goto done;
     if ((rc = gpm_model_dynamics_pairs(m, &pin, &pout, &np)) < 0) goto done;
     if ((rc = gpm_mat_init(&Xin, np, q)) < 0 || (rc = gpm_mat_init(&Xout, np, q)) < 0) goto done;
     for (int c = 0; c < q; c++)
@@ -122,9 +125,9 @@ int gpm_constrain_figures(const gpm_model_t *m, int npairs, const int (*pairs)[2
             GPM_AT(&Xout, i, c) = GPM_AT(&m->X, pout[i], c);
         }
     gpm_kernel_t kd = {GPM_KERNEL_LIN_RBF, {m->thetad[0], m->thetad[1], m->thetad[2], m->thetad[3]}};
-    if ((rc = loo_sq(&kd, &Xin, &Xout, rd)) < 0) goto done;
+    if ((rc = residuals_sq(&kd, m->thetad[3], &Xin, &Xout, fd, rd)) < 0) goto done;
     for (int s = 0; s < m->nseq; s++) {
-        int a = action_of(m, s, labels, &nlabels);
+        int a = action_of(m, s, out->labels, &nlabels);
         for (int t = 0; t < m->seq[s].nframes; t++) act[m->seq[s].start + t] = a;
     }
     out->nactions = nlabels;
@@ -132,6 +135,7 @@ int gpm_constrain_figures(const gpm_model_t *m, int npairs, const int (*pairs)[2
         double v = 0;
         for (int c = 0; c < D; c++) v += GPM_AT(&Yc, i, c) * GPM_AT(&Yc, i, c);
         num_r[act[i]] += ro[i];
+        fit_r[act[i]] += fo[i];
         den_r[act[i]] += v;
     }
     for (int i = 0; i < np; i++) {
@@ -141,13 +145,16 @@ int gpm_constrain_figures(const gpm_model_t *m, int npairs, const int (*pairs)[2
             v += st * st;
         }
         num_s[act[pin[i]]] += rd[i];
+        fit_s[act[pin[i]]] += fd[i];
         den_s[act[pin[i]]] += v;
     }
     /* Both are relative: pose error over pose variance, step error over mean squared step, so
      * they do not change when the fit rescales the latent space. */
     for (int a = 0; a < nlabels; a++) {
-        out->recon[a] = den_r[a] > 0 ? num_r[a] / den_r[a] : 0;
-        out->onestep[a] = den_s[a] > 0 ? num_s[a] / den_s[a] : 0;
+        out->recon[a] = den_r[a] > 0 ? fit_r[a] / den_r[a] : 0;
+        out->onestep[a] = den_s[a] > 0 ? fit_s[a] / den_s[a] : 0;
+        out->recon_loo[a] = den_r[a] > 0 ? num_r[a] / den_r[a] : 0;
+        out->onestep_loo[a] = den_s[a] > 0 ? num_s[a] / den_s[a] : 0;
     }
     for (int i = 0; i < N; i++) {
         double best = INFINITY;
@@ -184,6 +191,8 @@ done:
     free(nn);
     free(ro);
     free(rd);
+    free(fo);
+    free(fd);
     free(pin);
     free(pout);
     free(act);
@@ -218,6 +227,9 @@ int gpm_stage_constrain(gpm_model_t *m, const gpm_pipeline_opts_t *o)
         g.npairs = npairs;
         g.pairs = (const int (*)[2])pairs;
         g.pair_gamma = o->constrain_weight > 0 ? o->constrain_weight : PAIR_GAMMA_DEFAULT;
+        if (o->constrain_start == GPM_CSTART_ISOMAP &&
+            (rc = gpm_embed_isomap(&m->Y, k, npairs, (const int (*)[2])pairs, &g.X)) < 0)
+            goto done;
     }
     gpm_gpdm_opts_t go;
     gpm_gpdm_opts_init(&go);
@@ -245,6 +257,15 @@ int gpm_stage_constrain(gpm_model_t *m, const gpm_pipeline_opts_t *o)
     }
     m->nconstraints = npairs;
     m->stage = GPM_STAGE_CONSTRAINED;
+    if (npairs > 0 && gpm_log_get_level() >= GPM_LOG_INFO) {
+        gpm_constrain_figures_t f;
+        if ((rc = gpm_constrain_figures(m, npairs, (const int (*)[2])pairs, &f)) < 0) goto done;
+        gpm_log(GPM_LOG_INFO, "[gpmgm constrain] pairs at most %.4g apart (mean %.4g), median nearest-neighbour spacing %.4g",
+                f.pair_max, f.pair_mean, f.nn_median);
+        for (int a = 0; a < f.nactions; a++)
+            gpm_log(GPM_LOG_INFO, "[gpmgm constrain] %s: reconstruction %.4g (held out %.4g), one-step %.4g (held out %.4g)",
+                    f.labels[a], f.recon[a], f.recon_loo[a], f.onestep[a], f.onestep_loo[a]);
+    }
 done:
     if (have_llr) gpm_gpdm_llr_destroy(&llr);
     if (have_g) gpm_gpdm_destroy(&g);

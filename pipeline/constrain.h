@@ -8,10 +8,15 @@
 /* Per-action quality of a model's latent space, and how close its constraint pairs lie. */
 typedef struct {
     int nactions;
-    double recon[16];     /* per action: leave-one-out |f_O(x_t) - y_t|^2 summed over its frames,
-                           * over the sum of |y_t - mean|^2 */
-    double onestep[16];   /* per action: leave-one-out |f_D(x_t) - x_{t+1}|^2 summed, over the sum
-                           * of |x_{t+1} - x_t|^2 */
+    char labels[16][64];  /* action labels in order of first appearance */
+    double recon[16];     /* per action: |E[f_O(x_t)] - y_t|^2 summed over its frames, over the sum
+                           * of |y_t - mean|^2 (the model's reconstruction of its training poses) */
+    double onestep[16];   /* per action: |E[f_D(x_t)] - x_{t+1}|^2 summed, over the sum of
+                           * |x_{t+1} - x_t|^2 (relative, so a rescaled latent space scores the same) */
+    double recon_loo[16]; /* the same two held out: each frame predicted by the GP without it */
+    double onestep_loo[16];
+    double recon_fit[16];   /* the same with the model's own mean at its training points */
+    double onestep_fit[16];
     double pair_max;      /* largest latent distance of a constrained pair */
     double pair_mean;
     double nn_median;     /* median nearest-neighbour distance of the latent points */

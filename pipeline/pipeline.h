@@ -43,6 +43,12 @@ typedef enum {
 
 typedef enum { GPM_INTERP_SLERP = 0, GPM_INTERP_EXPMAP = 1 } gpm_interp_t;
 
+/* Where the constrained refit starts (constrain.c). */
+typedef enum {
+    GPM_CSTART_FIT = 0,     /* the unconstrained fit's latent points */
+    GPM_CSTART_ISOMAP       /* Isomap over a neighbour graph holding the pairs (src/embed.h) */
+} gpm_cstart_t;
+
 typedef struct {
     gpm_method_t method;          /* [GPM_METHOD_GPMGM] */
     /* fit */
@@ -54,6 +60,7 @@ typedef struct {
     /* constrain */
     int constrain_iters;          /* [200] */
     double constrain_weight;      /* strength of the topological prior [see constrain.c] */
+    gpm_cstart_t constrain_start; /* [GPM_CSTART_FIT] */
     /* interpolate */
     int S;                        /* sample frames before and after each end point [30] */
     gpm_interp_t interp;          /* [GPM_INTERP_SLERP] */

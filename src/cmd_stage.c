@@ -63,7 +63,7 @@ static const stage_t stages[NSTAGES] = {
 /* ---- the shared option table ----------------------------------------------------------------- */
 
 enum {
-    O_METHOD = 3001, O_FPS, O_ITERS, O_BALANCED, O_MINSEP, O_MAXPP, O_MAXCELLS, O_CITERS, O_CWEIGHT,
+    O_METHOD = 3001, O_FPS, O_ITERS, O_BALANCED, O_MINSEP, O_MAXPP, O_MAXCELLS, O_CITERS, O_CWEIGHT, O_CSTART,
     O_SAMPLES, O_INTERP, O_KNN, O_RADIUS, O_WD, O_WA, O_WL, O_MAXJ, O_NP, O_DISTINCT, O_LEADIN,
     O_LEADOUT, O_MAXCAND,
     /* structural options, accepted only where they make sense */
@@ -93,6 +93,8 @@ static const popt_t popts[] = {
     {"constrain-iters", required_argument, O_CITERS, "N", U_CONSTRAIN, "iterations of the constrained refit"},
     {"constrain-weight", required_argument, O_CWEIGHT, "W", U_CONSTRAIN,
      "strength of the topological prior; 0 = the stage's default"},
+    {"constrain-start", required_argument, O_CSTART, "S", U_CONSTRAIN,
+     "refit from the fit's latent points (fit) or an Isomap embedding holding the pairs (isomap)"},
     {"samples", required_argument, O_SAMPLES, "N", U_INTERPOLATE | U_PROJECT | U_GRAPH,
      "-S N: sample frames before and after each end point"},
     {"interp", required_argument, O_INTERP, "I", U_INTERPOLATE, "pose blending: slerp or expmap"},
@@ -130,6 +132,7 @@ static void default_text(int id, const gpm_pipeline_opts_t *d, char *buf, size_t
     case O_MAXCELLS: snprintf(buf, n, "%zu", d->endpoints.max_cells); break;
     case O_CITERS: snprintf(buf, n, "%d", d->constrain_iters); break;
     case O_CWEIGHT: snprintf(buf, n, "%g", d->constrain_weight); break;
+    case O_CSTART: snprintf(buf, n, "%s", d->constrain_start == GPM_CSTART_ISOMAP ? "isomap" : "fit"); break;
     case O_SAMPLES: snprintf(buf, n, "%d", d->S); break;
     case O_INTERP: snprintf(buf, n, "%s", d->interp == GPM_INTERP_EXPMAP ? "expmap" : "slerp"); break;
     case O_MAXCAND: snprintf(buf, n, "%d", d->max_candidates); break;
@@ -207,6 +210,14 @@ static int pipeline_opt(const char *cmd, int c, const char *arg, gpm_pipeline_op
     case O_CITERS: return int_opt(cmd, "constrain-iters", arg, 0, 100000000L, &o->constrain_iters);
     case O_CWEIGHT: return dbl_opt(cmd, "constrain-weight", arg, &o->constrain_weight);
     case O_SAMPLES: return int_opt(cmd, "samples", arg, 1, 10000, &o->S);
+    case O_CSTART:
+        if (strcmp(arg, "fit") == 0) o->constrain_start = GPM_CSTART_FIT;
+        else if (strcmp(arg, "isomap") == 0) o->constrain_start = GPM_CSTART_ISOMAP;
+        else {
+            gpm_cli_usage(cmd, "--constrain-start expects fit or isomap, found '%s'", arg);
+            return -1;
+        }
+        return 1;
     case O_INTERP:
         if (strcmp(arg, "slerp") == 0) o->interp = GPM_INTERP_SLERP;
         else if (strcmp(arg, "expmap") == 0) o->interp = GPM_INTERP_EXPMAP;

@@ -11,6 +11,8 @@
 #include <string.h>
 
 #include "constrain.h"
+#include "gp.h"
+#include "kernel.h"
 #include "pipeline.h"
 #include "prior.h"
 #include "synth.h"
@@ -84,19 +86,105 @@ static void test_constrain_criterion(void **state)
     printf("    pairs %d: max distance %.4g -> %.4g (median NN spacing %.4g -> %.4g)\n", np, before.pair_max,
            after.pair_max, before.nn_median, after.nn_median);
     for (int a = 0; a < after.nactions; a++)
-        printf("    action %d: recon %.4g -> %.4g (x%.3f), one-step %.4g -> %.4g (x%.3f)\n", a, before.recon[a],
-               after.recon[a], after.recon[a] / before.recon[a], before.onestep[a], after.onestep[a],
-               after.onestep[a] / before.onestep[a]);
-    /* What the prior achieves on the synth set (README: the constrained prior): the pairs come
-     * at least 5x closer, the one-step error grows by at most 25%, the held-out reconstruction
-     * error stays below 2% of the pose variance. The issue's stricter criterion (pairs closer
-     * than the median nearest-neighbour spacing, both errors within +20%) is not met yet. */
+        printf("    %s: reconstruction %.4g -> %.4g (held out %.4g -> %.4g), one-step %.4g -> %.4g (held out %.4g -> "
+               "%.4g)\n", after.labels[a], before.recon[a], after.recon[a], before.recon_loo[a], after.recon_loo[a],
+               before.onestep[a], after.onestep[a], before.onestep_loo[a], after.onestep_loo[a]);
+    /* What the prior achieves on the synth set (README: the constrained refit): the pairs come at
+     * least 5x closer, the reconstruction stays below 1e-4 of the pose variance (2% held out),
+     * the one-step error grows by at most 25% (in-sample and held out). The pairs do not end
+     * closer than the median nearest-neighbour spacing: the synth cycles repeat almost exactly,
+     * so that spacing is tiny next to the pairs' pose distance (README). */
     assert_true(after.pair_max < before.pair_max / 5);
     for (int a = 0; a < after.nactions; a++) {
-        assert_true(after.recon[a] < 0.02);
+        assert_true(after.recon[a] < 1e-4);
+        assert_true(after.recon_loo[a] < 0.02);
         assert_true(after.onestep[a] <= 1.25 * before.onestep[a]);
+        assert_true(after.onestep_loo[a] <= 1.25 * before.onestep_loo[a]);
     }
     free(pairs);
+    gpm_model_destroy(&m);
+    gpm_clip_destroy(clips[0]);
+    gpm_clip_destroy(clips[1]);
+}
+
+/* The figures against a direct computation: GPs built with gpm_gp on the model's X and
+ * hyperparameters, predicting every training row (in-sample) and every row from a GP without it
+ * (held out, the brute-force leave-one-out the closed form replaces). */
+static void test_figures_direct(void **state)
+{
+    (void)state;
+    gpm_clip_t *clips[2] = {fx_synth(GPM_SYNTH_WALK, 1.2, 1), fx_synth(GPM_SYNTH_JOG, 1.2, 2)};
+    const char *actions[2] = {"walk", "jog"};
+    gpm_pipeline_opts_t o;
+    gpm_pipeline_opts_init(&o);
+    o.iters = 40;
+    gpm_model_t *m = NULL;
+    assert_int_equal(gpm_stage_fit_clips((const gpm_clip_t *const *)clips, actions, 2, &o, &m), 0);
+    const int pair[1][2] = {{3, m->seq[1].start + 5}};
+    gpm_constrain_figures_t f;
+    assert_int_equal(gpm_constrain_figures(m, 1, pair, &f), 0);
+    assert_int_equal(f.nactions, 2);
+    assert_string_equal(f.labels[0], "walk");
+    assert_string_equal(f.labels[1], "jog");
+
+    int N = m->X.rows, D = m->Y.cols, q = m->X.cols;
+    double mean[512];
+    assert_true(D <= 512);
+    gpm_model_pose_mean(&m->Y, mean);
+    gpm_mat_t Yc = GPM_MAT_INIT;
+    assert_int_equal(gpm_mat_dup(&Yc, &m->Y), 0);
+    for (int c = 0; c < D; c++)
+        for (int i = 0; i < N; i++) GPM_AT(&Yc, i, c) -= mean[c];
+    gpm_kernel_t ko = {GPM_KERNEL_RBF, {m->theta[0], m->theta[1], m->theta[2], 0}};
+    double fit[2] = {0}, loo[2] = {0}, var[2] = {0};
+    gpm_gp_t *gp = NULL;
+    gpm_mat_t P = GPM_MAT_INIT;
+    assert_int_equal(gpm_gp_init(&gp, &ko, &m->X, &Yc), 0);
+    assert_int_equal(gpm_gp_predict(gp, &m->X, &P, NULL), 0);
+    gpm_gp_destroy(gp);
+    for (int i = 0; i < N; i++) {
+        int a = i >= m->seq[1].start;
+        for (int c = 0; c < D; c++) {
+            double e = GPM_AT(&P, i, c) - GPM_AT(&Yc, i, c);
+            fit[a] += e * e;
+            var[a] += GPM_AT(&Yc, i, c) * GPM_AT(&Yc, i, c);
+        }
+        /* held out: condition on every other row */
+        gpm_mat_t Xo = GPM_MAT_INIT, To = GPM_MAT_INIT, P1 = GPM_MAT_INIT, x1 = GPM_MAT_INIT;
+        assert_int_equal(gpm_mat_init(&Xo, N - 1, q), 0);
+        assert_int_equal(gpm_mat_init(&To, N - 1, D), 0);
+        assert_int_equal(gpm_mat_init(&x1, 1, q), 0);
+        for (int r = 0, k = 0; r < N; r++) {
+            if (r == i) continue;
+            for (int c = 0; c < q; c++) GPM_AT(&Xo, k, c) = GPM_AT(&m->X, r, c);
+            for (int c = 0; c < D; c++) GPM_AT(&To, k, c) = GPM_AT(&Yc, r, c);
+            k++;
+        }
+        for (int c = 0; c < q; c++) GPM_AT(&x1, 0, c) = GPM_AT(&m->X, i, c);
+        assert_int_equal(gpm_gp_init(&gp, &ko, &Xo, &To), 0);
+        assert_int_equal(gpm_gp_predict(gp, &x1, &P1, NULL), 0);
+        for (int c = 0; c < D; c++) {
+            double e = GPM_AT(&P1, 0, c) - GPM_AT(&Yc, i, c);
+            loo[a] += e * e;
+        }
+        gpm_gp_destroy(gp);
+        gpm_mat_destroy(&Xo);
+        gpm_mat_destroy(&To);
+        gpm_mat_destroy(&P1);
+        gpm_mat_destroy(&x1);
+    }
+    for (int a = 0; a < 2; a++) {
+        printf("    %s: reconstruction %.6g (direct %.6g), held out %.6g (direct %.6g)\n", f.labels[a], f.recon[a],
+               fit[a] / var[a], f.recon_loo[a], loo[a] / var[a]);
+        assert_true(fabs(f.recon[a] - fit[a] / var[a]) <= 1e-6 * (fit[a] / var[a]) + 1e-12);
+        assert_true(fabs(f.recon_loo[a] - loo[a] / var[a]) <= 1e-6 * (loo[a] / var[a]));
+        assert_true(f.recon_loo[a] > f.recon[a]); /* held out is the harder test */
+    }
+    double d = 0;
+    for (int c = 0; c < q; c++) d += (GPM_AT(&m->X, pair[0][0], c) - GPM_AT(&m->X, pair[0][1], c)) * (GPM_AT(&m->X, pair[0][0], c) - GPM_AT(&m->X, pair[0][1], c));
+    assert_true(fabs(f.pair_max - sqrt(d)) < 1e-12 * (1 + sqrt(d)));
+    gpm_mat_destroy(&P);
+    gpm_mat_destroy(&Yc);
     gpm_model_destroy(&m);
     gpm_clip_destroy(clips[0]);
     gpm_clip_destroy(clips[1]);
@@ -105,6 +193,7 @@ static void test_constrain_criterion(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_figures_direct),
         cmocka_unit_test(test_constrain_criterion),
     };
     gpm_log_set_level(GPM_LOG_WARN);

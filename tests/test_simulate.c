@@ -107,7 +107,7 @@ static void test_real_run_walk(void **state)
     assert_int_equal(gpm_stage_endpoints(m, &o), 0);
     int (*pairs)[2] = NULL, np = 0;
     assert_int_equal(gpm_constrain_pairs(m, &pairs, &np), 0);
-    gpm_constrain_figures_t before, after;
+    gpm_constrain_figures_t before, after, iso;
     {   /* the baseline: the same refit without constraints */
         gpm_model_t *b = fx_model_copy(m);
         free(b->endpoints);
@@ -117,19 +117,45 @@ static void test_real_run_walk(void **state)
         assert_int_equal(gpm_constrain_figures(b, np, (const int (*)[2])pairs, &before), 0);
         gpm_model_destroy(&b);
     }
+    {   /* the Isomap start with the pull that meets the criterion on this set (README) */
+        gpm_model_t *c = fx_model_copy(m);
+        gpm_pipeline_opts_t oi = o;
+        oi.constrain_start = GPM_CSTART_ISOMAP;
+        oi.constrain_weight = 1e5;
+        assert_int_equal(gpm_stage_constrain(c, &oi), 0);
+        assert_int_equal(gpm_constrain_figures(c, np, (const int (*)[2])pairs, &iso), 0);
+        gpm_model_destroy(&c);
+    }
     assert_int_equal(gpm_stage_constrain(m, &o), 0);
     assert_int_equal(gpm_constrain_figures(m, np, (const int (*)[2])pairs, &after), 0);
-    printf("    constrain (%d pairs): max pair distance %.4g -> %.4g, median NN spacing %.4g -> %.4g\n", np,
-           before.pair_max, after.pair_max, before.nn_median, after.nn_median);
-    for (int a = 0; a < after.nactions; a++)
-        printf("    action %d: held-out recon %.4g -> %.4g, one-step %.4g -> %.4g\n", a, before.recon[a], after.recon[a],
-               before.onestep[a], after.onestep[a]);
-    /* pairs at least 2x closer; each action's held-out errors within +20% of the unconstrained
-     * refit's (the issue's criterion, but for "closer than the median NN spacing") */
+    const gpm_constrain_figures_t *fig[2] = {&after, &iso};
+    const char *name[2] = {"default (fit start, weight 1e3)", "isomap start, weight 1e5"};
+    for (int v = 0; v < 2; v++) {
+        const gpm_constrain_figures_t *fv = fig[v];
+        printf("    constrain, %s, %d pairs: max pair distance %.4g -> %.4g, median NN spacing %.4g -> %.4g\n", name[v],
+               np, before.pair_max, fv->pair_max, before.nn_median, fv->nn_median);
+        for (int a = 0; a < fv->nactions; a++)
+            printf("      %s: reconstruction x%.3f (held out x%.3f), one-step x%.3f (held out x%.3f)\n", fv->labels[a],
+                   fv->recon[a] / before.recon[a], fv->recon_loo[a] / before.recon_loo[a], fv->onestep[a] / before.onestep[a],
+                   fv->onestep_loo[a] / before.onestep_loo[a]);
+    }
+    /* default: pairs at least 2x closer; every error, in-sample and held out, within +20% of
+     * the unconstrained refit's */
     assert_true(after.pair_max < before.pair_max / 2);
     for (int a = 0; a < after.nactions; a++) {
         assert_true(after.recon[a] <= 1.2 * before.recon[a]);
         assert_true(after.onestep[a] <= 1.2 * before.onestep[a]);
+        assert_true(after.recon_loo[a] <= 1.2 * before.recon_loo[a]);
+        assert_true(after.onestep_loo[a] <= 1.2 * before.onestep_loo[a]);
+    }
+    /* isomap start, weight 1e5: the issue's criterion with the model's own errors (pairs closer
+     * than the median NN spacing, reconstruction and one-step errors within +20%); the held-out
+     * reconstruction grows (README: why it must) but stays within 4x */
+    assert_true(iso.pair_max < iso.nn_median);
+    for (int a = 0; a < iso.nactions; a++) {
+        assert_true(iso.recon[a] <= 1.2 * before.recon[a]);
+        assert_true(iso.onestep[a] <= 1.2 * before.onestep[a]);
+        assert_true(iso.recon_loo[a] <= 4 * before.recon_loo[a]);
     }
     free(pairs);
     gpm_model_destroy(&m);

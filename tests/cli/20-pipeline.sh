@@ -28,6 +28,8 @@ expect 2 "--k-nearest expects an integer" "$G" graph "$P/in.xml" --k-nearest x -
 expect 2 "--method expects gpdm, tgpdm-mg or gpmgm, found 'foo'" "$G" graph "$P/in.xml" --method foo -o "$P/e.xml"
 expect 2 "--samples expects an integer in \[1, 10000\]" "$G" interpolate "$P/in.xml" -S 0 -o "$P/e.xml"
 expect 2 "--interp expects slerp or expmap" "$G" interpolate "$P/in.xml" --interp cubic -o "$P/e.xml"
+expect 2 "--constrain-start expects fit or isomap, found 'pca'" "$G" constrain "$P/in.xml" --constrain-start pca -o "$P/e.xml"
+expect 0 "--constrain-start S .*\[fit\]" "$G" help constrain
 expect 2 "--fps expects a frame rate" "$G" build --fps 5000 --action walk x.bvh -o "$P/e.xml"
 expect 2 "radius" "$G" graph "$P/in.xml" --k-nearest 0 -o "$P/e.xml"
 expect 2 "-d DIR is required" "$G" export "$P/in.xml" -o "$P/i.tsv"
@@ -88,6 +90,11 @@ absent "$P/e.xml" "stage on a model at the wrong stage"
 absent "$P/d/index.tsv" "export of a fit model"
 expect 0 "<command>.*build --method gpdm" cat "$P/fit.xml"
 expect 0 'stage="endpoints"' sh -c '"$1" endpoints - -o - <"$2"' sh "$G" "$P/fit.xml"
+# constrain from the Isomap start: the stage prints the criterion's figures at -v
+"$G" endpoints -q "$P/fit.xml" -o "$P/ep.xml"
+expect 0 "constrain\] walk: reconstruction [0-9.e-]+ \(held out" "$G" constrain -v "$P/ep.xml" --constrain-start isomap \
+    --constrain-iters 5 -o "$P/c.xml"
+expect 0 'stage="constrained"' cat "$P/c.xml"
 
 # the whole pipeline in memory, small settings: model, clips and index
 expect 0 "build: export +done" "$G" build --actions "$P/sub/acts.txt" -S 10 --max-per-pair 1 --k-nearest 4 --iters 20 \
