@@ -26,15 +26,25 @@ static void row_sqdist(const gpm_mat_t *Y, double *S)
     }
 }
 
-/* The symmetric k-nearest-neighbour graph (ties to the lower row) plus the pairs at length 0. */
+static int find_root(int *parent, int i)
+{
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+}
+
+/* The symmetric k-nearest-neighbour graph (ties to the lower row), the pairs at length 0, and,
+ * when that leaves several components (clips no pair and no near pose links, e.g. a second jump
+ * clip), the shortest pose-space edge from the component of row 0 to the rest, repeated until
+ * one component remains: each unlinked clip then hangs off its nearest pose rather than failing. */
 static int neighbour_graph(const double *S, int N, int k, int npairs, const int (*pairs)[2], gpm_graph_t **g)
 {
-    size_t ne = 0, cap = (size_t)2 * (size_t)N * (size_t)k + 2 * (size_t)npairs;
+    size_t ne = 0, cap = (size_t)2 * (size_t)N * (size_t)k + 2 * (size_t)npairs + 2 * (size_t)N;
     gpm_edge_t *e = gpm_malloc(cap, sizeof *e);
-    int *best = gpm_malloc((size_t)k, sizeof *best);
-    if (!e || !best) {
+    int *best = gpm_malloc((size_t)k, sizeof *best), *parent = gpm_malloc((size_t)N, sizeof *parent);
+    if (!e || !best || !parent) {
         free(e);
         free(best);
+        free(parent);
         return GPM_ENOMEM;
     }
     for (int i = 0; i < N; i++) {
@@ -62,9 +72,29 @@ static int neighbour_graph(const double *S, int N, int k, int npairs, const int 
         e[ne++] = (gpm_edge_t){pairs[p][0], pairs[p][1], 0.0};
         e[ne++] = (gpm_edge_t){pairs[p][1], pairs[p][0], 0.0};
     }
+    for (int i = 0; i < N; i++) parent[i] = i;
+    for (size_t t = 0; t < ne; t++) parent[find_root(parent, e[t].from)] = find_root(parent, e[t].to);
+    for (;;) {
+        int r0 = find_root(parent, 0), bi = -1, bj = -1;
+        double bd = INFINITY;
+        for (int i = 0; i < N; i++) {
+            if (find_root(parent, i) != r0) continue;
+            for (int j = 0; j < N; j++)
+                if (find_root(parent, j) != r0 && S[(size_t)i * (size_t)N + (size_t)j] < bd) {
+                    bd = S[(size_t)i * (size_t)N + (size_t)j];
+                    bi = i;
+                    bj = j;
+                }
+        }
+        if (bi < 0) break;
+        e[ne++] = (gpm_edge_t){bi, bj, sqrt(bd)};
+        e[ne++] = (gpm_edge_t){bj, bi, sqrt(bd)};
+        parent[find_root(parent, bj)] = r0;
+    }
     int rc = gpm_graph_init(g, N, e, ne);
     free(e);
     free(best);
+    free(parent);
     return rc;
 }
 
@@ -95,7 +125,7 @@ int gpm_embed_isomap(const gpm_mat_t *Y, int k, int npairs, const int (*pairs)[2
         if ((rc = gpm_graph_dijkstra(g, i, NULL, 0, gi, prev)) < 0) goto done;
         for (int j = 0; j < N; j++)
             if (!isfinite(gi[j])) {
-                rc = gpm_error(GPM_EDATA, "Isomap: row %d cannot reach row %d over the %d-nearest-neighbour graph", i, j, k);
+                rc = gpm_error(GPM_ENUM, "Isomap: row %d cannot reach row %d (a non-finite pose distance?)", i, j);
                 goto done;
             }
     }

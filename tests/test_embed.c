@@ -93,9 +93,9 @@ static void test_pair_lands_together(void **state)
     gpm_mat_destroy(&X);
 }
 
-/* Without the pair the two curves form two components: a clear error, not an embedding with
- * infinite distances. */
-static void test_disconnected(void **state)
+/* Without the pair the two curves form two components: they are joined where they come
+ * nearest (here the first curve's end and the second's start), not left at infinite distance. */
+static void test_components_joined(void **state)
 {
     (void)state;
     int n = 20;
@@ -104,8 +104,12 @@ static void test_disconnected(void **state)
     assert_int_equal(gpm_mat_init(&X, 2 * n, 3), 0);
     helix(&Y, 0, n, 0);
     helix(&Y, n, n, 50.0);
-    assert_int_equal(gpm_embed_isomap(&Y, 3, 0, NULL, &X), GPM_EDATA);
-    assert_non_null(strstr(gpm_last_error(), "cannot reach"));
+    for (int c = 0; c < 6; c++) GPM_AT(&Y, n, c) = GPM_AT(&Y, n - 1, c) + (c == 5 ? 40.0 : 0.0); /* nearest pair: n-1, n */
+    assert_int_equal(gpm_embed_isomap(&Y, 3, 0, NULL, &X), 0);
+    for (int i = 0; i < 2 * n; i++)
+        for (int c = 0; c < 3; c++) assert_true(isfinite(GPM_AT(&X, i, c)));
+    /* row 0 is farther from the second curve's far end than from its joined start */
+    assert_true(dist(&X, 0, 2 * n - 1) > dist(&X, 0, n));
     const int bad[1][2] = {{0, 2 * n}};
     assert_int_equal(gpm_embed_isomap(&Y, 3, 1, bad, &X), GPM_EUSAGE);
     assert_int_equal(gpm_embed_isomap(&Y, 0, 0, NULL, &X), GPM_EUSAGE);
@@ -119,7 +123,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_curve_unrolls),
         cmocka_unit_test(test_pair_lands_together),
-        cmocka_unit_test(test_disconnected),
+        cmocka_unit_test(test_components_joined),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
