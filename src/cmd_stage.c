@@ -94,7 +94,7 @@ static const popt_t popts[] = {
     {"constrain-weight", required_argument, O_CWEIGHT, "W", U_CONSTRAIN,
      "strength of the topological prior; 0 = the stage's default"},
     {"constrain-start", required_argument, O_CSTART, "S", U_CONSTRAIN,
-     "refit from the fit's latent points (fit) or an Isomap embedding holding the pairs (isomap)"},
+     "start from the fit (fit) or from Isomap holding the pairs (isomap)"},
     {"samples", required_argument, O_SAMPLES, "N", U_INTERPOLATE | U_PROJECT | U_GRAPH,
      "-S N: sample frames before and after each end point"},
     {"interp", required_argument, O_INTERP, "I", U_INTERPOLATE, "pose blending: slerp or expmap"},
@@ -114,10 +114,13 @@ static const popt_t popts[] = {
 };
 #define NPOPTS (sizeof popts / sizeof popts[0])
 
-static const char *method_name(gpm_method_t m)
-{
-    return m == GPM_METHOD_GPDM ? "gpdm" : m == GPM_METHOD_TGPDM_MG ? "tgpdm-mg" : "gpmgm";
-}
+/* Names of the choice options' values, indexed by their enums. */
+static const char *const method_names[] = {"gpdm", "tgpdm-mg", "gpmgm"};
+static const char *const interp_names[] = {"slerp", "expmap"};
+static const char *const cstart_names[] = {"fit", "isomap"};
+#define NCHOICES(a) ((int)(sizeof(a) / sizeof(a)[0]))
+
+static const char *method_name(gpm_method_t m) { return method_names[m]; }
 
 /* The default of option id, as text, from the real defaults struct. */
 static void default_text(int id, const gpm_pipeline_opts_t *d, char *buf, size_t n)
@@ -132,9 +135,9 @@ static void default_text(int id, const gpm_pipeline_opts_t *d, char *buf, size_t
     case O_MAXCELLS: snprintf(buf, n, "%zu", d->endpoints.max_cells); break;
     case O_CITERS: snprintf(buf, n, "%d", d->constrain_iters); break;
     case O_CWEIGHT: snprintf(buf, n, "%g", d->constrain_weight); break;
-    case O_CSTART: snprintf(buf, n, "%s", d->constrain_start == GPM_CSTART_ISOMAP ? "isomap" : "fit"); break;
+    case O_CSTART: snprintf(buf, n, "%s", cstart_names[d->constrain_start]); break;
     case O_SAMPLES: snprintf(buf, n, "%d", d->S); break;
-    case O_INTERP: snprintf(buf, n, "%s", d->interp == GPM_INTERP_EXPMAP ? "expmap" : "slerp"); break;
+    case O_INTERP: snprintf(buf, n, "%s", interp_names[d->interp]); break;
     case O_MAXCAND: snprintf(buf, n, "%d", d->max_candidates); break;
     case O_KNN: snprintf(buf, n, "%d", d->graph.k_nearest); break;
     case O_RADIUS: snprintf(buf, n, "%g", d->graph.radius); break;
@@ -183,19 +186,31 @@ static int dbl_opt(const char *cmd, const char *name, const char *arg, double *o
     return 1;
 }
 
+/* One of n names; the usage message lists them ("a, b or c"). */
+static int choice_opt(const char *cmd, const char *name, const char *arg, const char *const *names, int n, int *out)
+{
+    char list[256] = "";
+    for (int i = 0; i < n; i++) {
+        if (strcmp(arg, names[i]) == 0) {
+            *out = i;
+            return 1;
+        }
+        size_t l = strlen(list);
+        snprintf(list + l, sizeof list - l, "%s%s", i == 0 ? "" : i == n - 1 ? " or " : ", ", names[i]);
+    }
+    gpm_cli_usage(cmd, "--%s expects %s, found '%s'", name, list, arg);
+    return -1;
+}
+
 /* 1 handled, 0 not a pipeline option, -1 bad value (usage message printed). */
 static int pipeline_opt(const char *cmd, int c, const char *arg, gpm_pipeline_opts_t *o)
 {
     switch (c) {
-    case O_METHOD:
-        if (strcmp(arg, "gpdm") == 0) o->method = GPM_METHOD_GPDM;
-        else if (strcmp(arg, "tgpdm-mg") == 0) o->method = GPM_METHOD_TGPDM_MG;
-        else if (strcmp(arg, "gpmgm") == 0) o->method = GPM_METHOD_GPMGM;
-        else {
-            gpm_cli_usage(cmd, "--method expects gpdm, tgpdm-mg or gpmgm, found '%s'", arg);
-            return -1;
-        }
-        return 1;
+    case O_METHOD: {
+        int v, r = choice_opt(cmd, "method", arg, method_names, NCHOICES(method_names), &v);
+        if (r > 0) o->method = (gpm_method_t)v;
+        return r;
+    }
     case O_FPS:
         if (gpm_cli_parse_double(arg, &o->fps) < 0 || o->fps < 0 || o->fps > 1000) {
             gpm_cli_usage(cmd, "--fps expects a frame rate in [0, 1000], found '%s'", arg);
@@ -210,22 +225,16 @@ static int pipeline_opt(const char *cmd, int c, const char *arg, gpm_pipeline_op
     case O_CITERS: return int_opt(cmd, "constrain-iters", arg, 0, 100000000L, &o->constrain_iters);
     case O_CWEIGHT: return dbl_opt(cmd, "constrain-weight", arg, &o->constrain_weight);
     case O_SAMPLES: return int_opt(cmd, "samples", arg, 1, 10000, &o->S);
-    case O_CSTART:
-        if (strcmp(arg, "fit") == 0) o->constrain_start = GPM_CSTART_FIT;
-        else if (strcmp(arg, "isomap") == 0) o->constrain_start = GPM_CSTART_ISOMAP;
-        else {
-            gpm_cli_usage(cmd, "--constrain-start expects fit or isomap, found '%s'", arg);
-            return -1;
-        }
-        return 1;
-    case O_INTERP:
-        if (strcmp(arg, "slerp") == 0) o->interp = GPM_INTERP_SLERP;
-        else if (strcmp(arg, "expmap") == 0) o->interp = GPM_INTERP_EXPMAP;
-        else {
-            gpm_cli_usage(cmd, "--interp expects slerp or expmap, found '%s'", arg);
-            return -1;
-        }
-        return 1;
+    case O_CSTART: {
+        int v, r = choice_opt(cmd, "constrain-start", arg, cstart_names, NCHOICES(cstart_names), &v);
+        if (r > 0) o->constrain_start = (gpm_cstart_t)v;
+        return r;
+    }
+    case O_INTERP: {
+        int v, r = choice_opt(cmd, "interp", arg, interp_names, NCHOICES(interp_names), &v);
+        if (r > 0) o->interp = (gpm_interp_t)v;
+        return r;
+    }
     case O_MAXCAND: return int_opt(cmd, "max-candidates", arg, 1, 100000000L, &o->max_candidates);
     case O_KNN: return int_opt(cmd, "k-nearest", arg, 0, 100000, &o->graph.k_nearest);
     case O_RADIUS: return dbl_opt(cmd, "radius", arg, &o->graph.radius);
