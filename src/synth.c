@@ -123,17 +123,36 @@ static double uniform(unsigned long long *state)
 typedef struct {
     double speed;      /* cm/s */
     double cadence;    /* gait cycles per second */
-    double hip_height; /* cm */
-    double bounce;     /* vertical pelvis amplitude, cm */
-    double thigh_amp, thigh_off;
-    double knee_base, knee_amp;
-    double ankle_amp;
+    double planted;    /* share of the cycle a foot stays planted (the rest: heel rise and swing) */
+    double root_mid;   /* the cap on the root height, root_mid - bounce cos(...), cm */
+    double bounce;     /* its amplitude, cm */
+    double dip;        /* the cap is lowest this share of the cycle after a foot strikes */
+    double knee_min;   /* the least knee flexion of a leg at full stretch, degrees: limits the root height */
+    double load;       /* extra knee flexion as a planted leg takes the body's weight, degrees */
+    double load_end;   /* share of the planted phase over which that flexion comes and goes */
+    double sway;       /* lateral root shift towards the planted foot, cm */
+    double lift;       /* largest ankle clearance in swing, cm */
+    int late_lift;     /* clearance profile peaking at mid-swing rather than early */
+    double roll;       /* forward ankle travel while planted, at a steady speed (the foot rolls heel to toe), cm */
+    double push;       /* ankle plantar flexion at the start of swing, degrees */
+    double toe;        /* toe extension while the heel rises, degrees */
     double arm_amp, elbow_base, elbow_amp;
     double lean, yaw_amp, roll_amp;
 } gait_t;
 
-static const gait_t walk_gait = {130, 0.9, 92, 2.0, 25, 5, 6, 45, 12, 18, 12, 8, 3, 5, 3};
-static const gait_t jog_gait = {300, 1.35, 88, 4.5, 38, 12, 25, 70, 18, 35, 80, 12, 10, 7, 4};
+/* The root height is the lowest of a cap and of what each leg allows (84 cm hip to ankle, see
+ * gpm_synth_clip). The walk plants each foot for 38% of its cycle, heel strike to heel rise, and
+ * always has a foot on or near the ground; its cap sits above the legs' reach, so the planted
+ * knee's profile (nearly straight, a loading flexion after the strike) sets the height. The jog
+ * plants each foot for 30%, so both feet are off the ground twice per cycle; its cap makes the
+ * bounce: lowest at mid-stance with the knee flexed about 50 degrees, highest in flight. */
+static const gait_t walk_gait = {120, 0.95, 0.38, 97.0, 0.5, 0.05, 4, 12, 0.7, 2.0, 11, 0, 2.0, 18, 25, 18, 12, 8, 3, 5, 3};
+static const gait_t jog_gait = {220, 1.4, 0.3, 89.2, 2.0, 0.15, 12, 0, 1.0, 1.0, 24, 1, 1.0, 25, 30, 35, 80, 12, 10, 7, 4};
+
+#define LEG 42.0       /* thigh and shank length, cm (bones[]) */
+#define ANKLE_UP 7.0   /* the planted ankle's height: the toe base (7 cm below it) then touches y = 0 */
+#define SOFT 1.0       /* softness of the reach limit on the root height, cm */
+#define FOOT_SIDE 2.9  /* the foot sits this much outside the hip joint (2 degrees of abduction) */
 
 static double deg(double d) { return d * M_PI / 180.0; }
 
@@ -146,6 +165,67 @@ static void flex(double xdeg, double zdeg, double ydeg, double R[9])
     gpm_rot_axis(2, deg(zdeg), Rz);
     gpm_mat3_mul(Rx, Rz, T);
     gpm_mat3_mul(T, Ry, R);
+}
+
+static void mat3_vec(const double R[9], const double v[3], double out[3])
+{
+    for (int i = 0; i < 3; i++) out[i] = R[3 * i] * v[0] + R[3 * i + 1] * v[1] + R[3 * i + 2] * v[2];
+}
+
+static double wrap_pi(double a)
+{
+    while (a > M_PI) a -= 2 * M_PI;
+    while (a <= -M_PI) a += 2 * M_PI;
+    return a;
+}
+
+/* Quintic ease 0 -> 1 with zero velocity and acceleration at both ends. */
+static double ease(double s) { return s * s * s * (10 - 15 * s + 6 * s * s); }
+
+/* Two-link leg inverse kinematics: the thigh rotation Rx(a) Rz(b) Ry(twist) (flex's order) and the
+ * knee hinge Rx(k) that put the ankle at `target` (world), for a hip joint at `hip` whose parent
+ * has world rotation P. Out of reach the leg straightens and points at the target. */
+static void leg_ik(const double P[9], const double hip[3], const double target[3], double twist, double R_up[9],
+                   double R_knee[9])
+{
+    double w[3] = {target[0] - hip[0], target[1] - hip[1], target[2] - hip[2]}, d[3], PT[9];
+    gpm_mat3_transpose(P, PT);
+    mat3_vec(PT, w, d);
+    double n2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    double ck = n2 / (2 * LEG * LEG) - 1;
+    double k = acos(ck > 1 ? 1 : ck < -1 ? -1 : ck);
+    /* hip -> ankle in the thigh frame, then after the twist about the thigh's own axis */
+    double v[3] = {0, -LEG * (1 + cos(k)), -LEG * sin(k)};
+    double u[3] = {v[2] * sin(twist), v[1], v[2] * cos(twist)};
+    double rho = hypot(u[0], u[1]), r = rho > 0 ? d[0] / rho : 0;
+    double b = wrap_pi(-acos(r > 1 ? 1 : r < -1 ? -1 : r) - atan2(u[1], u[0]));
+    double y1 = u[0] * sin(b) + u[1] * cos(b), z1 = u[2];
+    double a = wrap_pi(atan2(d[2], d[1]) - atan2(z1, y1));
+    double Rx[9], Ry[9], Rz[9], T[9];
+    gpm_rot_axis(0, a, Rx);
+    gpm_rot_axis(2, b, Rz);
+    gpm_rot_axis(1, twist, Ry);
+    gpm_mat3_mul(Rx, Rz, T);
+    gpm_mat3_mul(T, Ry, R_up);
+    gpm_rot_axis(0, k, R_knee);
+}
+
+/* Root progress along the heading at global phase ph, from the per-frame table (phase increasing),
+ * extended linearly beyond its ends: footprints of steps that begin before the clip or end after
+ * it need it. */
+static double progress_at(const double *phase, const double *prog, int n, double ph)
+{
+    int lo = 0, hi = n - 1;
+    if (ph <= phase[0]) hi = 1;
+    else if (ph >= phase[n - 1]) lo = n - 2;
+    else
+        while (hi - lo > 1) {
+            int mid = (lo + hi) / 2;
+            if (phase[mid] <= ph) lo = mid;
+            else hi = mid;
+        }
+    double t = (ph - phase[lo]) / (phase[hi] - phase[lo]);
+    return prog[lo] + t * (prog[hi] - prog[lo]);
 }
 
 int gpm_synth_clip(const gpm_synth_opts_t *o, gpm_clip_t **out)
@@ -165,23 +245,43 @@ int gpm_synth_clip(const gpm_synth_opts_t *o, gpm_clip_t **out)
     /* Per-cycle variation: amplitude and speed change smoothly between cycles. */
     int ncycles = (int)(o->seconds * g->cadence) + 3;
     double *var = gpm_malloc((size_t)ncycles, sizeof(double));
-    if (!var) {
+    double *phase = gpm_malloc((size_t)nframes, sizeof(double)), *prog = gpm_malloc((size_t)nframes, sizeof(double));
+    double *vs = gpm_malloc((size_t)nframes, sizeof(double));
+    if (!var || !phase || !prog || !vs) {
+        free(var);
+        free(phase);
+        free(prog);
+        free(vs);
         gpm_clip_destroy(c);
         return GPM_ENOMEM;
     }
     for (int k = 0; k < ncycles; k++) var[k] = 0.08 * (2 * uniform(&st) - 1);
+    /* Phase and progress first: a footprint is where the root will be at the middle of its stance,
+     * so the stance foot is placed before the frames that reach it. */
+    for (int f = 0; f < nframes; f++) {
+        if (f == 0) phase[0] = prog[0] = 0;
+        else {
+            /* speed varies more than cadence: the stride changes from cycle to cycle too */
+            phase[f] = phase[f - 1] + 2 * M_PI * g->cadence * (1 + 0.25 * vs[f - 1]) / o->fps;
+            prog[f] = prog[f - 1] + g->speed * (1 + 0.5 * vs[f - 1]) / o->fps;
+        }
+        double cyc = phase[f] / (2 * M_PI);
+        int k = (int)cyc;
+        double frac = cyc - k;
+        vs[f] = var[k < ncycles - 1 ? k : ncycles - 2] * (1 - frac) + var[k < ncycles - 1 ? k + 1 : ncycles - 1] * frac;
+    }
 
-    double px = o->start[0], pz = o->start[1], phase = 0;
+    double Rhead[9];
+    gpm_rot_axis(1, o->heading, Rhead);
     double prev[NJ][3];
     int have_prev = 0;
     for (int f = 0; f < nframes; f++) {
-        double t = f / o->fps;
-        int k = (int)(phase / (2 * M_PI));
-        double frac = phase / (2 * M_PI) - k;
-        double v = var[k < ncycles - 1 ? k : ncycles - 2] * (1 - frac) + var[k < ncycles - 1 ? k + 1 : ncycles - 1] * frac;
-        double amp = 1 + v, ph = phase;
+        double v = vs[f], amp = 1 + v, ph = phase[f];
         double R[NJ][9];
-        (void)t;
+        /* The left foot strikes the ground where its thigh is furthest forward (ph = pi/2); the
+         * arms keep their old relation to ph. uL: the left foot's position in its own cycle. */
+        double uL = (ph - M_PI / 2) / (2 * M_PI);
+        uL -= floor(uL);
 
         double heading = o->heading + deg(g->yaw_amp * amp) * sin(ph) * 0.3;
         flex(g->lean, g->roll_amp * amp * sin(ph), 0, R[HIPS]);
@@ -191,16 +291,75 @@ int gpm_synth_clip(const gpm_synth_opts_t *o, gpm_clip_t **out)
             gpm_mat3_mul(Ry, R[HIPS], T);
             memcpy(R[HIPS], T, sizeof T);
         }
+        /* Root: along the start heading, shifted towards the planted foot, lowest just after a foot
+         * strikes (walk: the knee takes the load) or at mid-stance (jog); then lowered wherever a
+         * foot would be out of the leg's reach. */
+        double sway = g->sway * cos(2 * M_PI * (uL - g->planted / 2));
+        double local[3] = {sway, g->root_mid - g->bounce * amp * cos(4 * M_PI * (uL - g->dip)), prog[f]};
+        double root[3];
+        mat3_vec(Rhead, local, root);
+        root[0] += o->start[0];
+        root[2] += o->start[1];
+
+        double target[2][3], pitch[2], toe[2], hoff[2][3];
+        for (int side = 0; side < 2; side++) {
+            double p = ph + side * M_PI, sgn = side ? -1 : 1;
+            double cyc = (p - M_PI / 2) / (2 * M_PI), n = floor(cyc), u = cyc - n;
+            /* footprint of this cycle's stance and of the next one (progress along the heading) */
+            double ph0 = M_PI / 2 + 2 * M_PI * (n + g->planted / 2) - side * M_PI;
+            double F0 = progress_at(phase, prog, nframes, ph0);
+            double F1 = progress_at(phase, prog, nframes, ph0 + 2 * M_PI);
+            double fwd, lift = 0;
+            pitch[side] = toe[side] = 0;
+            if (u < g->planted) {
+                fwd = F0 + g->roll * (u / g->planted - 0.5);
+            } else {
+                double sg = (u - g->planted) / (1 - g->planted);
+                /* leave and meet the ground at the planted ankle's rolling speed: the stance
+                 * frames are then the slowest ones, which is how eval tells contact */
+                double span = F1 - F0 - g->roll, m = g->roll * (1 - g->planted) / g->planted / span;
+                fwd = F0 + g->roll / 2 + span * ((1 - m) * ease(sg) + m * sg);
+                /* walk: clearance peaks early in the swing, as the knee flexes after toe-off; jog: at
+                 * mid-swing, and the foot comes down late so the root need not dip for it */
+                lift = g->late_lift ? g->lift * amp * 16 * sg * sg * (1 - sg) * (1 - sg)
+                                    : g->lift * amp * sg * sg * (1 - sg) * (1 - sg) * (1 - sg) / 0.03456;
+                /* toes down as the heel rises, up before the next strike */
+                pitch[side] = g->push * amp * sin(M_PI * sg) * (1 - 1.6 * sg);
+                toe[side] = -g->toe * sin(M_PI * sg) * (1 - sg) * (1 - sg) * 2.3;
+            }
+            double foot_local[3] = {sgn * (9 + FOOT_SIDE), ANKLE_UP + lift, fwd};
+            mat3_vec(Rhead, foot_local, target[side]);
+            target[side][0] += o->start[0];
+            target[side][2] += o->start[1];
+            mat3_vec(R[HIPS], bones[side ? RUPLEG : LUPLEG].off, hoff[side]);
+            /* The highest root that leaves the knee flexed at least knee_min (any foot: it must
+             * reach its target), and while planted at least knee_min plus the loading flexion, a
+             * bump over the first load_end of the stance. Both agree at the stance's ends, and a
+             * soft minimum keeps the height smooth where one limit takes over from another. */
+            double kmin = g->knee_min;
+            if (u < g->planted) {
+                double q = u / g->planted / g->load_end;
+                if (q < 1) kmin += g->load * amp * sin(M_PI * q) * sin(M_PI * q);
+            }
+            double reach = 2 * LEG * cos(deg(kmin) / 2);
+            double dx = target[side][0] - root[0] - hoff[side][0], dz = target[side][2] - root[2] - hoff[side][2];
+            double h2 = dx * dx + dz * dz, r2 = 0.98 * reach * reach;
+            double ymax = target[side][1] - hoff[side][1] + sqrt(reach * reach - (h2 < r2 ? h2 : r2));
+            double m = root[1] < ymax ? root[1] : ymax;
+            root[1] = m - SOFT * log(exp((m - root[1]) / SOFT) + exp((m - ymax) / SOFT));
+        }
         for (int side = 0; side < 2; side++) {
             double p = ph + side * M_PI, sgn = side ? -1 : 1;
             int up = side ? RUPLEG : LUPLEG, kn = side ? RLEG : LLEG, an = side ? RFOOT : LFOOT, to = side ? RTOE : LTOE;
-            double thigh = -(g->thigh_off + g->thigh_amp * amp * sin(p));
-            double knee = g->knee_base + g->knee_amp * amp * 0.5 * (1 + sin(p - 1.9));
-            double ankle = g->ankle_amp * amp * sin(p + 0.8);
-            flex(thigh, 2 * sgn, 3 * sgn * sin(p), R[up]);
-            flex(knee, 0, 0, R[kn]);
-            flex(ankle, 0, 0, R[an]);
-            flex(10 * (1 - cos(p)) * 0.5, 0, 0, R[to]);
+            double hip[3];
+            for (int i = 0; i < 3; i++) hip[i] = root[i] + hoff[side][i];
+            leg_ik(R[HIPS], hip, target[side], deg(3 * sgn * sin(p)), R[up], R[kn]);
+            /* ankle hinge: keep the sole level with the ground, then pitch it */
+            double S[9], T[9];
+            gpm_mat3_mul(R[HIPS], R[up], T);
+            gpm_mat3_mul(T, R[kn], S);
+            gpm_rot_axis(0, atan2(S[5], S[4]) + deg(pitch[side]), R[an]);
+            flex(toe[side], 0, 0, R[to]);
             int sh = side ? RSHOULDER : LSHOULDER, ar = side ? RARM : LARM, fa = side ? RFOREARM : LFOREARM, hd = side ? RHAND : LHAND;
             double swing = g->arm_amp * amp * sin(p);     /* opposite to the same-side leg */
             double elbow = g->elbow_base + g->elbow_amp * amp * 0.5 * (1 + sin(p));
@@ -226,21 +385,20 @@ int gpm_synth_clip(const gpm_synth_opts_t *o, gpm_clip_t **out)
             for (int ch = 0; ch < jt->nchan; ch++) {
                 double val;
                 switch (jt->chan[ch]) {
-                case GPM_CH_XPOS: val = px; break;
-                case GPM_CH_YPOS: val = g->hip_height - g->bounce * amp * cos(2 * ph); break;
-                case GPM_CH_ZPOS: val = pz; break;
+                case GPM_CH_XPOS: val = root[0]; break;
+                case GPM_CH_YPOS: val = root[1]; break;
+                case GPM_CH_ZPOS: val = root[2]; break;
                 default: val = ang[r++]; break;
                 }
                 row[jt->chan0 + ch] = val;
             }
         }
         have_prev = 1;
-        double speed = g->speed * (1 + 0.5 * v);
-        px += sin(heading) * speed / o->fps;
-        pz += cos(heading) * speed / o->fps;
-        phase += 2 * M_PI * g->cadence * (1 + 0.5 * v) / o->fps;
     }
     free(var);
+    free(phase);
+    free(prog);
+    free(vs);
     *out = c;
     return 0;
 }

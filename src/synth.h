@@ -1,9 +1,13 @@
 /* synth.h: the project's own example data: procedural walk and jog cycles on a CMU-like skeleton.
  *
  * `make demo` and the golden tests run on these clips, so the project never needs outside data to
- * show its main job. The motion is a simple parametric gait (hip/knee/ankle flexion, counter-swinging
- * arms, pelvic bounce, yaw and roll), with a small seeded variation per cycle so that no two cycles
- * are identical, as in real capture. Units are centimetres, Y up, Z forward. */
+ * show its main job. The motion is a parametric gait that plants its feet: footprints are laid
+ * along the path, each foot stays on its footprint (rolling 2 cm forward) while planted, lifts and
+ * swings to the next one, and the legs reach their targets by two-link inverse kinematics; the
+ * root rises and falls with the legs' reach (walk) or bounces, lowest at mid-stance (jog, with a
+ * flight phase). Counter-swinging arms, pelvic yaw and roll, and a small seeded variation per
+ * cycle (amplitudes, speed, stride) so that no two cycles are identical, as in real capture.
+ * Units are centimetres, Y up, Z forward; a planted foot's toe base touches y = 0. */
 #ifndef GPM_SYNTH_H
 #define GPM_SYNTH_H
 

@@ -306,7 +306,9 @@ static void test_plaus_training_copies_near_one(void **state)
     gpm_model_destroy(&m);
 }
 
-/* Rotate every joint's exp map far from anything in the training set. */
+/* Rotate every joint's exp map far from anything in the training set: each rotation dim moves by
+ * at least 0.6 rad and by 0.3 rad more than its range over the training rows (the synth knee
+ * sweeps about 1 rad, so a fixed shift would land inside its range). */
 static void push_far(gpm_model_t *m, gpm_mat_t *P)
 {
     int n = 0;
@@ -315,7 +317,13 @@ static void push_far(gpm_model_t *m, gpm_mat_t *P)
         assert_int_equal(gpm_layout_dim_name(&m->layout, m->skel, m->layout.keep[k], buf, sizeof buf), 0);
         size_t l = strlen(buf);
         if (l > 3 && buf[l - 3] == '.' && buf[l - 2] == 'r') {
-            for (int r = 0; r < P->rows; r++) GPM_AT(P, r, k) += 0.6;
+            double lo = INFINITY, hi = -INFINITY;
+            for (int r = 0; r < m->Y.rows; r++) {
+                lo = fmin(lo, GPM_AT(&m->Y, r, k));
+                hi = fmax(hi, GPM_AT(&m->Y, r, k));
+            }
+            double shift = fmax(0.6, hi - lo + 0.3);
+            for (int r = 0; r < P->rows; r++) GPM_AT(P, r, k) += shift;
             n++;
         }
     }
@@ -420,11 +428,16 @@ static void test_foot_sliding(void **state)
     gpm_eval_destroy(es);
     gpm_model_destroy(&ok);
     gpm_model_destroy(&sl);
-    /* the synth walk never plants a foot: no contact, the figure is undefined rather than made up */
+    /* the synth walk plants its feet: contact is found in the source clips, the planted feet move
+     * well under 1 cm per frame, and a transition that copies the clip slides no more than it */
     gpm_model_t *w = smooth_model(NULL);
     gpm_eval_t *ew = run(w);
-    assert_true(isnan(ew->source_contact_speed));
-    assert_true(isnan(ew->foot_slide_ratio));
+    printf("synth walk: source contact speed %.4f, seams %.4f (ratio %.3f, %d steps)\n", ew->source_contact_speed,
+           ew->seam_contact_speed, ew->foot_slide_ratio, ew->paths[0].foot_steps);
+    assert_true(isfinite(ew->source_contact_speed));
+    assert_true(ew->source_contact_speed > 0 && ew->source_contact_speed < 0.5);
+    assert_true(isfinite(ew->foot_slide_ratio));
+    assert_true(ew->foot_slide_ratio < 2);
     gpm_eval_destroy(ew);
     gpm_model_destroy(&w);
 }
