@@ -1,5 +1,6 @@
 /* test_constrain: the topologically-constrained refit brings the end-point pairs together while
- * each action's reconstruction and one-step prediction errors grow by no more than 20%. */
+ * each action's reconstruction error stays small and its one-step prediction error grows by a
+ * bounded factor (the bounds and the measured figures: test_constrain_criterion). */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
