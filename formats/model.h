@@ -17,7 +17,8 @@
  *     <X> <W> <theta> <thetad> <lambda>
  *     <endpoints>           stage >= ENDPOINTS
  *     <constraints>         stage >= CONSTRAINED
- *     <candidates>          stage >= INTERPOLATED (latent projections filled from PROJECTED on)
+ *     <candidates>          stage >= INTERPOLATED (latent projections filled from PROJECTED on;
+ *                           from PRUNED on usually only those the kept paths run through)
  *     <paths>               stage >= GRAPH (after PRUNED only the kept paths remain)
  *     <refit>               stage >= REFIT
  *   </gpmgm-model>
@@ -42,7 +43,8 @@ typedef enum {
     GPM_STAGE_INTERPOLATED, /* + candidates: interpolated transition poses */
     GPM_STAGE_PROJECTED,    /* candidates' latent projections filled */
     GPM_STAGE_GRAPH,        /* + paths: graph searched */
-    GPM_STAGE_PRUNED,       /* paths pruned to the kept ones */
+    GPM_STAGE_PRUNED,       /* paths pruned to the kept ones, and (by default) the candidates
+                             * to those the kept paths run through */
     GPM_STAGE_REFIT,        /* + refit: mappings refitted with the transitions added */
     GPM_STAGE_COUNT
 } gpm_stage_t;

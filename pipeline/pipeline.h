@@ -7,7 +7,7 @@
  *   interpolate  blended candidate segments around each end-point pair, S frames   (interpolate.c)
  *   project      candidate poses -> latent points by f_O^-1                        (project.c)
  *   graph        latent motion graph of eq. (2), Dijkstra between sample poses     (graph_stage.c)
- *   prune        top N^p paths per ordered action pair                             (prune.c)
+ *   prune        top N^p paths per ordered action pair, and only their candidates   (prune.c)
  *   refit        f_O and f_D recomputed with the kept points (sample X fixed)      (refit.c)
  *   export       one BVH per kept path plus an index file                          (export.c)
  *
@@ -18,7 +18,9 @@
  *  - m->Y holds the training rows UNCENTRED, in the layout's kept dims; the pose mean is derived
  *    (gpm_model_pose_mean). Candidate poses are in the same space.
  *  - Latent node ids (graph, paths): before REFIT they index the augmented set
- *    [X rows 0..N-1; then every candidate's latent rows, candidates in order]. The refit stage
+ *    [X rows 0..N-1; then every candidate's latent rows, candidates in order]. The prune stage
+ *    drops the candidates no kept path runs through (unless prune.keep_candidates), keeping the
+ *    others in order, and renumbers the nodes, so this holds for the candidates left. The refit stage
  *    rebuilds refit.X = [X; the kept paths' candidate points, in path order, each once] and
  *    renumbers paths[].nodes to rows of refit.X (prior.c relies on this for f_D's extra edges).
  *  - A path starts at a sample row of the source sequence within S frames of its end point and
@@ -69,7 +71,7 @@ typedef struct {
     /* graph */
     gpm_mgraph_opts_t graph;
     /* prune */
-    gpm_prune_opts_t prune;        /* per_pair is N^p [1] */
+    gpm_prune_opts_t prune;        /* per_pair is N^p [1]; keep_candidates [0] */
     /* export */
     int lead_in, lead_out;        /* source / target frames around each transition [30, 30] */
     unsigned long seed;           /* [1] */

@@ -2,6 +2,7 @@
 #include "prune.h"
 #include "graph_stage.h"
 
+#include <limits.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -11,6 +12,7 @@ void gpm_prune_opts_init(gpm_prune_opts_t *opt)
     memset(opt, 0, sizeof(*opt));
     opt->per_pair = 1;
     opt->distinct_ends = 0;
+    opt->keep_candidates = 0;
 }
 
 int gpm_prune_opts_check(const gpm_prune_opts_t *opt)
@@ -18,6 +20,8 @@ int gpm_prune_opts_check(const gpm_prune_opts_t *opt)
     if (opt->per_pair < 1) return gpm_error(GPM_EUSAGE, "prune: per_pair %d, expected >= 1", opt->per_pair);
     if (opt->distinct_ends != 0 && opt->distinct_ends != 1)
         return gpm_error(GPM_EUSAGE, "prune: distinct_ends %d, expected 0 or 1", opt->distinct_ends);
+    if (opt->keep_candidates != 0 && opt->keep_candidates != 1)
+        return gpm_error(GPM_EUSAGE, "prune: keep_candidates %d, expected 0 or 1", opt->keep_candidates);
     return 0;
 }
 
@@ -82,7 +86,119 @@ int gpm_prune_select(const gpm_prune_item_t *items, size_t n, const gpm_prune_op
 /* ------------------------------------------------------------------------------------------ */
 /* The prune stage (pipeline.h): the action pair of a path is that of its sequences (labels in
  * first-seen order); the kept paths are ordered by (from, to, cost, start node, end node) and
- * re-ranked from 0 within each (from, to). */
+ * re-ranked from 0 within each (from, to). Then, unless keep_candidates, the candidates no kept
+ * path runs through are dropped: after interpolate the candidates' poses are nearly all of the
+ * model file, and no later stage reads an unused one. The kept candidates stay in their order, so
+ * node ids remain rows of the augmented set [X; the (kept) candidates' latent rows in order], and
+ * each path node is renumbered to the same point and pose. */
+
+/* The renumbering of augmented node ids when only the candidates some path runs through are
+ * kept: off[c] is candidate c's first id now (off[nc] one past the set), newoff[c] its first id
+ * after, -1 for a dropped one. */
+typedef struct {
+    int nc;
+    int *off, *newoff;
+} renum_t;
+
+static void renum_free(renum_t *r)
+{
+    free(r->off);
+    free(r->newoff);
+    r->off = r->newoff = NULL;
+}
+
+/* The candidate whose ids hold node n (off[0] <= n < off[nc]): the last c with off[c] <= n. An
+ * empty candidate owns no id, so the search must land on the non-empty one. */
+static int owner(const renum_t *r, int n)
+{
+    int lo = 0, hi = r->nc; /* off[lo] <= n < off[hi] */
+    while (hi - lo > 1) {
+        int mid = lo + (hi - lo) / 2;
+        if (r->off[mid] <= n) lo = mid;
+        else hi = mid;
+    }
+    return lo;
+}
+
+/* The renumbering for the candidates paths[0..np) run through. Returns 0, GPM_ENOMEM, or GPM_EDATA
+ * for a node outside the augmented set (m is not changed either way). */
+static int renum_build(const gpm_model_t *m, const gpm_model_path_t *paths, size_t np, renum_t *r)
+{
+    const int N = m->X.rows, nc = m->ncandidates;
+    r->nc = nc;
+    r->off = gpm_malloc((size_t)nc + 1, sizeof(int));
+    r->newoff = gpm_malloc((size_t)nc + 1, sizeof(int));
+    if (!r->off || !r->newoff) {
+        renum_free(r);
+        return GPM_ENOMEM;
+    }
+    long total = N;
+    for (int c = 0; c < nc; c++) {
+        const gpm_model_candidate_t *C = &m->candidates[c];
+        /* ids count latent rows (gpm_stage_augmented_points), which the graph stage required */
+        if (C->latent.rows != C->length) {
+            renum_free(r);
+            return gpm_error(GPM_EDATA, "candidate %d: %d latent rows for %d poses (run the project stage)", c,
+                             C->latent.rows, C->length);
+        }
+        r->off[c] = (int)total;
+        r->newoff[c] = -1;
+        total += C->length;
+        if (total > INT_MAX) {
+            renum_free(r);
+            return gpm_error(GPM_EDATA, "the augmented latent set exceeds %d points", INT_MAX);
+        }
+    }
+    r->off[nc] = (int)total;
+    for (size_t p = 0; p < np; p++)
+        for (int k = 0; k < paths[p].nnodes; k++) {
+            int n = paths[p].nodes[k];
+            if (n < 0 || n >= total) {
+                renum_free(r);
+                return gpm_error(GPM_EDATA, "path %zu: node %d is outside the augmented latent set of %ld points", p,
+                                 n, total);
+            }
+            if (n >= N) r->newoff[owner(r, n)] = -2; /* used; numbered below */
+        }
+    int next = N;
+    for (int c = 0; c < nc; c++)
+        if (r->newoff[c] == -2) {
+            r->newoff[c] = next;
+            next += m->candidates[c].length;
+        }
+    return 0;
+}
+
+/* Renumber the nodes of m->paths (validated by renum_build) and drop the unused candidates.
+ * Returns the number dropped. */
+static int renum_apply(gpm_model_t *m, const renum_t *r)
+{
+    const int N = m->X.rows;
+    for (int p = 0; p < m->npaths; p++)
+        for (int k = 0; k < m->paths[p].nnodes; k++) {
+            int n = m->paths[p].nodes[k];
+            if (n < N) continue;
+            int c = owner(r, n);
+            m->paths[p].nodes[k] = r->newoff[c] + (n - r->off[c]);
+        }
+    int kept = 0;
+    for (int c = 0; c < r->nc; c++) {
+        gpm_model_candidate_t *C = &m->candidates[c];
+        if (r->newoff[c] >= 0) {
+            m->candidates[kept++] = *C;
+            continue;
+        }
+        free(C->method);
+        gpm_mat_destroy(&C->poses);
+        gpm_mat_destroy(&C->latent);
+    }
+    if (!kept) {
+        free(m->candidates);
+        m->candidates = NULL;
+    }
+    m->ncandidates = kept;
+    return r->nc - kept;
+}
 
 typedef struct {
     const gpm_model_path_t *p;
@@ -112,6 +228,7 @@ int gpm_stage_prune(gpm_model_t *m, const gpm_pipeline_opts_t *o)
     kref_t *r = NULL;
     gpm_model_path_t *kept = NULL;
     unsigned char *used = NULL;
+    renum_t rn = {0, NULL, NULL};
     if ((rc = gpm_pipeline_opts_check(o)) < 0) return rc;
     if (m->stage != GPM_STAGE_GRAPH)
         return gpm_error(GPM_EUSAGE, "prune: the model is at stage %s, expected graph",
@@ -144,6 +261,7 @@ int gpm_stage_prune(gpm_model_t *m, const gpm_pipeline_opts_t *o)
         kept[k].rank = (k > 0 && kept[k].from == kept[k - 1].from && kept[k].to == kept[k - 1].to)
                            ? kept[k - 1].rank + 1 : 0;
     }
+    if (!o->prune.keep_candidates && (rc = renum_build(m, kept, nkeep, &rn)) < 0) goto done;
     for (size_t k = 0; k < n; k++)
         if (!used[k]) {
             free(m->paths[k].nodes);
@@ -156,6 +274,10 @@ int gpm_stage_prune(gpm_model_t *m, const gpm_pipeline_opts_t *o)
     kept = NULL;
     m->stage = GPM_STAGE_PRUNED;
     gpm_log(GPM_LOG_INFO, "prune: kept %zu of %zu paths (%d per action pair)", nkeep, n, o->prune.per_pair);
+    if (!o->prune.keep_candidates) {
+        int ncand = m->ncandidates, dropped = renum_apply(m, &rn);
+        gpm_log(GPM_LOG_INFO, "prune: kept the %d of %d candidates the paths run through", ncand - dropped, ncand);
+    }
     rc = 0;
 done:
     if (rc < 0) gpm_error_wrap(rc, "prune");
@@ -165,5 +287,6 @@ done:
     free(keep);
     free(r);
     free(kept);
+    renum_free(&rn);
     return rc;
 }

@@ -19,6 +19,9 @@ typedef struct {
     int per_pair;      /* N^p: paths kept per ordered action pair, >= 1, default 1 */
     int distinct_ends; /* 1: a kept path may not share its start node or its end node with a
                         * cheaper kept path of the same pair; default 0 */
+    int keep_candidates; /* 1: the prune stage keeps every interpolated candidate (e.g. to plot
+                          * them all as context); default 0: it drops the candidates no kept path
+                          * runs through and renumbers the paths' nodes (gpm_stage_prune) */
 } gpm_prune_opts_t;
 
 /* Defaults as documented on the fields. */

@@ -52,7 +52,8 @@ static const stage_t stages[NSTAGES] = {
      "Build the latent motion graph of eq. (2) and search the cheapest paths between sample poses\n"
      "of different actions."},
     {"prune", U_PRUNE, gpm_stage_prune,
-     "Keep the N^p cheapest paths per ordered action pair."},
+     "Keep the N^p cheapest paths per ordered action pair, and only the interpolated candidates\n"
+     "they run through (renumbering the paths' nodes)."},
     {"refit", U_REFIT, gpm_stage_refit,
      "Recompute the mappings f_O and f_D with the kept transition points added (sample X fixed)."},
     {"export", U_EXPORT, NULL,
@@ -64,7 +65,7 @@ static const stage_t stages[NSTAGES] = {
 
 enum {
     O_METHOD = 3001, O_FPS, O_ITERS, O_BALANCED, O_MINSEP, O_MAXPP, O_MAXCELLS, O_CITERS, O_CWEIGHT, O_CSTART,
-    O_SAMPLES, O_INTERP, O_KNN, O_RADIUS, O_WD, O_WA, O_WL, O_MAXJ, O_NP, O_DISTINCT, O_LEADIN,
+    O_SAMPLES, O_INTERP, O_KNN, O_RADIUS, O_WD, O_WA, O_WL, O_MAXJ, O_NP, O_DISTINCT, O_KEEPCAND, O_LEADIN,
     O_LEADOUT, O_MAXCAND,
     /* structural options, accepted only where they make sense */
     O_ACTION = 3101, O_ACTIONS, O_INDEX, O_DIR = 'd'
@@ -109,6 +110,8 @@ static const popt_t popts[] = {
     {"paths-per-pair", required_argument, O_NP, "N", U_PRUNE, "N^p: paths kept per ordered action pair"},
     {"distinct-ends", no_argument, O_DISTINCT, NULL, U_PRUNE,
      "a kept path may not share its start or end with a cheaper one"},
+    {"keep-candidates", no_argument, O_KEEPCAND, NULL, U_PRUNE,
+     "also keep the candidates no kept path runs through (to plot them all)"},
     {"lead-in", required_argument, O_LEADIN, "N", U_EXPORT, "source-action frames before each transition"},
     {"lead-out", required_argument, O_LEADOUT, "N", U_EXPORT, "target-action frames after each transition"},
 };
@@ -144,6 +147,7 @@ static void default_text(int id, const gpm_pipeline_opts_t *d, char *buf, size_t
     case O_MAXJ: snprintf(buf, n, "%zu", d->graph.max_junctions); break;
     case O_NP: snprintf(buf, n, "%d", d->prune.per_pair); break;
     case O_DISTINCT: snprintf(buf, n, "%s", d->prune.distinct_ends ? "on" : "off"); break;
+    case O_KEEPCAND: snprintf(buf, n, "%s", d->prune.keep_candidates ? "on" : "off"); break;
     case O_LEADIN: snprintf(buf, n, "%d", d->lead_in); break;
     case O_LEADOUT: snprintf(buf, n, "%d", d->lead_out); break;
     default: snprintf(buf, n, "?"); break;
@@ -235,6 +239,7 @@ static int pipeline_opt(const char *cmd, int c, const char *arg, gpm_pipeline_op
     case O_MAXJ: return size_opt(cmd, "max-junctions", arg, &o->graph.max_junctions);
     case O_NP: return int_opt(cmd, "paths-per-pair", arg, 1, 1000000L, &o->prune.per_pair);
     case O_DISTINCT: o->prune.distinct_ends = 1; return 1;
+    case O_KEEPCAND: o->prune.keep_candidates = 1; return 1;
     case O_LEADIN: return int_opt(cmd, "lead-in", arg, 0, 1000000L, &o->lead_in);
     case O_LEADOUT: return int_opt(cmd, "lead-out", arg, 0, 1000000L, &o->lead_out);
     default: return 0;

@@ -11,6 +11,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "eval.h"
+#include "export.h"
 #include "graph_stage.h"
 #include "project.h"
 #include "prior.h"
@@ -729,7 +731,8 @@ static void test_tgpdm_matrix_model(void **state)
 
 /* ---- prune stage ---- */
 
-static void add_path(gpm_model_t *m, int from, int to, double cost, int start, int end)
+/* A path start -> augmented node mid -> end; its points hold the cost in the middle row. */
+static void add_path(gpm_model_t *m, int from, int to, double cost, int start, int mid, int end)
 {
     gpm_model_path_t *p = realloc(m->paths, (size_t)(m->npaths + 1) * sizeof *p);
     assert_non_null(p);
@@ -739,25 +742,48 @@ static void add_path(gpm_model_t *m, int from, int to, double cost, int start, i
     P->from = from, P->to = to, P->cost = cost, P->rank = 0;
     P->nnodes = 3;
     P->nodes = malloc(3 * sizeof(int));
-    P->nodes[0] = start, P->nodes[1] = 100 + m->npaths, P->nodes[2] = end;
+    P->nodes[0] = start, P->nodes[1] = mid, P->nodes[2] = end;
     assert_int_equal(gpm_mat_init(&P->points, 3, 2), 0);
     GPM_AT(&P->points, 1, 0) = cost;
 }
+
+/* Four two-frame sequences (N = 8) and eight paths at stage GRAPH, each through one candidate
+ * frame. Ten candidates: one-frame ones at latent (10 + k, -k), k = 0..7 in order, except that an
+ * empty candidate sits at index 3 and a two-frame one (latent (20, 0), (21, 0)) at index 6. So the
+ * augmented ids are c0 8, c1 9, c2 10, c3 -, c4 11, c5 12, c6 13 14, c7 15, c8 16, c9 17 (18
+ * points); path k (in added order) runs through id prune_mid[k]: c9 and the empty c3 are on no
+ * path, and path 6 uses the second frame of c6. */
+static const int prune_mid[8] = {8, 9, 10, 11, 12, 15, 14, 16};
 
 static gpm_model_t *prune_model(void)
 {
     double x[4] = {0, 0, 1, 1};
     seqdef_t sd[4] = {{"walk", 2, x}, {"jog", 2, x}, {"walk", 2, x}, {"jog", 2, x}};
     gpm_model_t *m = make_model(sd, 4);
+    add_endpoint(m, 0, 0, 1, 0);
+    for (int k = 0, c = 0; c < 10; c++) {
+        if (c == 3) {
+            add_candidate(m, 0, 0, 0, 0, NULL);
+            continue;
+        }
+        if (c == 6) {
+            const double two[4] = {20, 0, 21, 0};
+            add_candidate(m, 0, 1, 1, 2, two);
+            continue;
+        }
+        const double one[2] = {10 + k, -k};
+        add_candidate(m, 0, k, k, 1, one);
+        k++;
+    }
     m->stage = GPM_STAGE_GRAPH;
-    add_path(m, 0, 1, 3.0, 0, 2);
-    add_path(m, 0, 1, 1.0, 1, 3);
-    add_path(m, 2, 1, 2.0, 4, 2);
-    add_path(m, 2, 3, 0.5, 5, 6);
-    add_path(m, 1, 0, 4.0, 2, 0);
-    add_path(m, 1, 2, 5.0, 3, 4);
-    add_path(m, 3, 0, 1.5, 7, 1);
-    add_path(m, 0, 1, 0.8, 0, 3);
+    add_path(m, 0, 1, 3.0, 0, prune_mid[0], 2);
+    add_path(m, 0, 1, 1.0, 1, prune_mid[1], 3);
+    add_path(m, 2, 1, 2.0, 4, prune_mid[2], 2);
+    add_path(m, 2, 3, 0.5, 5, prune_mid[3], 6);
+    add_path(m, 1, 0, 4.0, 2, prune_mid[4], 0);
+    add_path(m, 1, 2, 5.0, 3, prune_mid[5], 4);
+    add_path(m, 3, 0, 1.5, 7, prune_mid[6], 1);
+    add_path(m, 0, 1, 0.8, 0, prune_mid[7], 3);
     assert_int_equal(gpm_model_check(m), 0);
     return m;
 }
@@ -784,6 +810,23 @@ static void test_prune_stage(void **state)
     assert_int_equal(m->paths[0].nodes[0], 5);
     assert_int_equal(m->paths[0].nodes[2], 6);
     assert_true(GPM_AT(&m->paths[0].points, 1, 0) == 0.5);
+    /* only the candidates of the kept paths remain, in their order: c4 at (13, -3) (path 3, id 11)
+     * and c6, whose second frame path 6 uses (id 14): renumbered to ids 8 and 9 + 1 */
+    assert_int_equal(m->ncandidates, 2);
+    assert_int_equal(m->candidates[0].length, 1);
+    assert_int_equal(m->candidates[0].from_offset, 3);
+    assert_int_equal(m->candidates[1].length, 2);
+    assert_int_equal(m->paths[0].nodes[1], 8);
+    assert_int_equal(m->paths[1].nodes[1], 10);
+    double lat[2], pose[3];
+    int seg, row;
+    assert_int_equal(gpm_eval_node(m, m->paths[0].nodes[1], pose, lat, &seg, &row), 0);
+    assert_true(lat[0] == 13 && lat[1] == -3 && pose[0] == 13 && pose[1] == -3);
+    assert_int_equal(seg, m->nseq + 0);
+    assert_int_equal(gpm_eval_node(m, m->paths[1].nodes[1], pose, lat, &seg, &row), 0);
+    assert_true(lat[0] == 21 && lat[1] == 0);
+    assert_int_equal(seg, m->nseq + 1);
+    assert_int_equal(row, 1);
     expect_roundtrip(m);
     assert_int_equal(gpm_stage_prune(m, &o), GPM_EUSAGE); /* already pruned */
     gpm_model_destroy(&m);
@@ -812,10 +855,155 @@ static void test_prune_stage(void **state)
     assert_int_equal(m->npaths, 8);
     assert_int_equal(m->paths[2].rank, 2); /* 0 -> 1: 0.8, 1.0, 3.0 */
     assert_true(m->paths[2].cost == 3.0);
+    assert_int_equal(m->ncandidates, 8); /* all but c3 (empty) and c9 (on no path) */
+    expect_roundtrip(m);
+    gpm_model_destroy(&m);
+}
+
+/* The candidates of m that no path runs through (asserting that every path node is inside the
+ * augmented set). */
+static int unused_candidates(const gpm_model_t *m)
+{
+    int N = m->X.rows, total = N, unused = 0;
+    for (int c = 0; c < m->ncandidates; c++) total += m->candidates[c].latent.rows;
+    unsigned char *used = calloc((size_t)m->ncandidates + 1, 1);
+    assert_non_null(used);
+    for (int p = 0; p < m->npaths; p++)
+        for (int k = 0; k < m->paths[p].nnodes; k++) {
+            int n = m->paths[p].nodes[k], seg = -1;
+            assert_true(n >= 0 && n < total);
+            assert_int_equal(gpm_eval_node(m, n, NULL, NULL, &seg, NULL), 0);
+            if (seg >= m->nseq) used[seg - m->nseq] = 1;
+        }
+    for (int c = 0; c < m->ncandidates; c++) unused += !used[c];
+    free(used);
+    return unused;
+}
+
+/* keep_candidates keeps the file as it was; a node outside the augmented set is refused; a model
+ * whose paths run through no candidate keeps none. */
+static void test_prune_candidates(void **state)
+{
+    (void)state;
+    gpm_pipeline_opts_t o;
+    gpm_pipeline_opts_init(&o);
+    assert_int_equal(o.prune.keep_candidates, 0);
+    gpm_model_t *m = prune_model();
+    o.prune.keep_candidates = 1;
+    assert_int_equal(gpm_stage_prune(m, &o), 0);
+    assert_int_equal(m->ncandidates, 10);
+    assert_int_equal(m->paths[0].nodes[1], prune_mid[3]);
+    assert_int_equal(m->paths[1].nodes[1], prune_mid[6]);
+    assert_int_equal(unused_candidates(m), 8); /* the check sees what keep_candidates keeps */
+    gpm_model_destroy(&m);
+
+    o.prune.keep_candidates = 0;
+    m = prune_model();
+    assert_int_equal(unused_candidates(m), 2);
+    assert_int_equal(gpm_stage_prune(m, &o), 0);
+    assert_int_equal(unused_candidates(m), 0);
+    gpm_model_destroy(&m);
+
+    m = prune_model();
+    m->paths[3].nodes[1] = 18; /* one past the augmented set (8 samples + 10 candidate rows) */
+    assert_int_equal(gpm_stage_prune(m, &o), GPM_EDATA);
+    assert_non_null(strstr(gpm_last_error(), "node 18 is outside the augmented latent set of 18 points"));
+    assert_int_equal(m->stage, GPM_STAGE_GRAPH); /* refused before anything changed */
+    assert_int_equal(m->npaths, 8);
+    assert_int_equal(m->ncandidates, 10);
+    gpm_model_destroy(&m);
+
+    m = prune_model();
+    for (int p = 0; p < m->npaths; p++) m->paths[p].nodes[1] = m->paths[p].nodes[0];
+    assert_int_equal(gpm_stage_prune(m, &o), 0);
+    assert_int_equal(m->ncandidates, 0);
+    assert_null(m->candidates);
+    expect_roundtrip(m);
     gpm_model_destroy(&m);
 }
 
 /* ---- a small run of the whole pipeline ---- */
+
+/* The eval report of m (stage GRAPH or later) as text, caller frees. */
+static char *eval_text(const gpm_model_t *m)
+{
+    gpm_eval_opts_t eo;
+    gpm_eval_t *e = NULL;
+    gpm_str_t s = GPM_STR_INIT;
+    gpm_eval_opts_init(&eo);
+    assert_int_equal(gpm_eval_run(m, &eo, &e), 0);
+    assert_int_equal(gpm_eval_report(e, m, &s), 0);
+    gpm_eval_destroy(e);
+    return s.s;
+}
+
+/* a (pruned, unused candidates dropped) and b (the same graph model pruned with keep_candidates)
+ * hold the same paths; each node of a is the same latent point and pose, of the same candidate
+ * (end point, offsets, method) and frame, as b's; eval agrees; after refit both have the same
+ * refit set and paths, and export the same clips. */
+static void expect_same_paths(gpm_model_t *a, gpm_model_t *b, const gpm_pipeline_opts_t *o)
+{
+    const int q = a->X.cols, D = a->D;
+    assert_int_equal(a->npaths, b->npaths);
+    assert_true(a->ncandidates < b->ncandidates);
+    for (int p = 0; p < a->npaths; p++) {
+        const gpm_model_path_t *A = &a->paths[p], *B = &b->paths[p];
+        assert_int_equal(A->from, B->from);
+        assert_int_equal(A->to, B->to);
+        assert_int_equal(A->rank, B->rank);
+        assert_true(A->cost == B->cost);
+        assert_int_equal(A->nnodes, B->nnodes);
+        assert_int_equal(A->points.rows, B->points.rows);
+        assert_memory_equal(A->points.data, B->points.data, (size_t)A->points.rows * (size_t)q * sizeof(double));
+        for (int k = 0; k < A->nnodes; k++) {
+            double la[64], lb[64], pa[256], pb[256];
+            int sa, ra, sb, rb;
+            assert_true(q <= 64 && D <= 256);
+            assert_int_equal(gpm_eval_node(a, A->nodes[k], pa, la, &sa, &ra), 0);
+            assert_int_equal(gpm_eval_node(b, B->nodes[k], pb, lb, &sb, &rb), 0);
+            assert_memory_equal(la, lb, (size_t)q * sizeof(double));
+            assert_memory_equal(pa, pb, (size_t)D * sizeof(double));
+            for (int d = 0; d < q; d++) assert_true(la[d] == GPM_AT(&A->points, k, d));
+            assert_int_equal(ra, rb);
+            if (sb < b->nseq) {
+                assert_int_equal(sa, sb);
+                assert_int_equal(A->nodes[k], B->nodes[k]);
+                continue;
+            }
+            assert_true(sa >= a->nseq && sa < a->nseq + a->ncandidates);
+            const gpm_model_candidate_t *CA = &a->candidates[sa - a->nseq], *CB = &b->candidates[sb - b->nseq];
+            assert_int_equal(CA->endpoint, CB->endpoint);
+            assert_int_equal(CA->from_offset, CB->from_offset);
+            assert_int_equal(CA->to_offset, CB->to_offset);
+            assert_int_equal(CA->length, CB->length);
+            assert_string_equal(CA->method, CB->method);
+        }
+    }
+    char *ea = eval_text(a), *eb = eval_text(b);
+    assert_string_equal(ea, eb);
+    free(ea);
+    free(eb);
+    assert_int_equal(gpm_stage_refit(a, o), 0);
+    assert_int_equal(gpm_stage_refit(b, o), 0);
+    expect_roundtrip(a);
+    const gpm_model_refit_t *RA = &a->refit, *RB = &b->refit;
+    assert_int_equal(RA->X.rows, RB->X.rows);
+    assert_int_equal(RA->Y.rows, RB->Y.rows);
+    assert_true(RA->X.rows > a->X.rows); /* the paths do add candidate points */
+    assert_memory_equal(RA->X.data, RB->X.data, (size_t)RA->X.rows * (size_t)q * sizeof(double));
+    assert_memory_equal(RA->Y.data, RB->Y.data, (size_t)RA->Y.rows * (size_t)D * sizeof(double));
+    for (int p = 0; p < a->npaths; p++) {
+        assert_memory_equal(a->paths[p].nodes, b->paths[p].nodes, (size_t)a->paths[p].nnodes * sizeof(int));
+        gpm_clip_t *ca = NULL, *cb = NULL;
+        assert_int_equal(gpm_export_path_clip(a, p, 10, 10, &ca, NULL), 0);
+        assert_int_equal(gpm_export_path_clip(b, p, 10, 10, &cb, NULL), 0);
+        assert_int_equal(ca->nframes, cb->nframes);
+        assert_int_equal(ca->skel->nchan, cb->skel->nchan);
+        assert_memory_equal(ca->data, cb->data, (size_t)ca->nframes * (size_t)ca->skel->nchan * sizeof(double));
+        gpm_clip_destroy(ca);
+        gpm_clip_destroy(cb);
+    }
+}
 
 static gpm_clip_t *synth(gpm_synth_action_t a, double seconds, unsigned long seed)
 {
@@ -909,11 +1097,21 @@ static void test_small_run(void **state)
     int ngraph = m->npaths;
     assert_true(ngraph <= GPM_GRAPH_KEEP_PER_ENDPOINT * m->nendpoints);
     expect_roundtrip(m);
+    gpm_model_t *mk = dup_model(m);
     assert_int_equal(gpm_stage_prune(m, &o), 0);
     assert_int_equal(m->stage, GPM_STAGE_PRUNED);
     assert_int_equal(m->npaths, 2); /* N^p = 1 per ordered action pair, two actions */
     check_paths(m, o.S);
     expect_roundtrip(m);
+    assert_int_equal(unused_candidates(m), 0);
+    o.prune.keep_candidates = 1;
+    assert_int_equal(gpm_stage_prune(mk, &o), 0);
+    o.prune.keep_candidates = 0;
+    assert_true(unused_candidates(mk) > 0);
+    gpm_model_t *mr = dup_model(m);
+    expect_same_paths(mr, mk, &o);
+    gpm_model_destroy(&mr);
+    gpm_model_destroy(&mk);
     int cand = 0;
     for (int k = 0; k < m->npaths; k++)
         for (int t = 0; t < m->paths[k].nnodes; t++) cand += m->paths[k].nodes[t] >= m->X.rows;
@@ -933,9 +1131,18 @@ static void test_small_run(void **state)
         assert_true(p->nodes[1] >= mb->X.rows);
         for (int t = 2; t + 1 < p->nnodes; t++) assert_int_equal(p->nodes[t], p->nodes[t - 1] + 1);
     }
+    gpm_model_t *mbk = dup_model(mb);
     assert_int_equal(gpm_stage_prune(mb, &o), 0);
     assert_int_equal(mb->npaths, 2);
     expect_roundtrip(mb);
+    assert_int_equal(unused_candidates(mb), 0);
+    o.prune.keep_candidates = 1;
+    assert_int_equal(gpm_stage_prune(mbk, &o), 0);
+    o.prune.keep_candidates = 0;
+    gpm_model_t *mbr = dup_model(mb);
+    expect_same_paths(mbr, mbk, &o);
+    gpm_model_destroy(&mbr);
+    gpm_model_destroy(&mbk);
     print_message("baseline: pruned costs %.4g, %.4g\n", mb->paths[0].cost, mb->paths[1].cost);
     gpm_model_destroy(&mb);
     gpm_model_destroy(&m);
@@ -956,6 +1163,7 @@ int main(void)
         cmocka_unit_test(test_tgpdm_picks_smallest_seam),
         cmocka_unit_test(test_tgpdm_matrix_model),
         cmocka_unit_test(test_prune_stage),
+        cmocka_unit_test(test_prune_candidates),
         cmocka_unit_test(test_small_run),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

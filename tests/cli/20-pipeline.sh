@@ -10,6 +10,7 @@ done
 expect 0 "--iters N +optimiser iterations \[300\]" "$G" help build
 expect 0 "-S, --samples N .*\[30\]" "$G" help build
 expect 0 "--paths-per-pair N .*\[1\]" "$G" help build
+expect 0 "--keep-candidates .*\[off\]" "$G" help prune
 expect 0 "or gpmgm \(latent motion graph\) \[gpmgm\]" "$G" help build
 expect 0 "--k-nearest N .*\[8\]" "$G" help graph
 expect 0 "--min-separation N .*\[10\]" "$G" help endpoints
@@ -103,6 +104,15 @@ expect 0 'stage="refit"' cat "$P/model.xml"
 expect 0 "^clip" head -n 1 "$P/clips/index.tsv"
 pn=$(ls "$P/clips" | grep -c '\.bvh$')
 [ "$pn" -ge 2 ] && ok || bad "build -d wrote $pn clips, want >= 2"
+# prune keeps only the candidates the kept paths run through (at most one per path here), unless
+# --keep-candidates; the paths and clips are the same either way
+nc=$(sed -n 's/.*<candidates count="\([0-9]*\)".*/\1/p' "$P/model.xml")
+[ -n "$nc" ] && [ "$nc" -le "$pn" ] && ok || bad "build kept ${nc:-no} candidates for $pn paths"
+expect 0 "build: export +done" "$G" build --actions "$P/sub/acts.txt" -S 10 --max-per-pair 1 --k-nearest 4 --iters 20 \
+    --constrain-iters 20 --keep-candidates -o "$P/model-all.xml" -d "$P/clips-all"
+na=$(sed -n 's/.*<candidates count="\([0-9]*\)".*/\1/p' "$P/model-all.xml")
+[ -n "$na" ] && [ "$na" -gt "$nc" ] && ok || bad "--keep-candidates kept ${na:-no} candidates, without it $nc"
+if diff -r "$P/clips" "$P/clips-all" >/dev/null; then ok; else bad "--keep-candidates changed the exported clips"; fi
 echo x >"$P/afile"
 expect 1 "afile" "$G" export "$P/model.xml" -d "$P/afile/sub"
 
