@@ -623,6 +623,36 @@ static int frame_label(const ctx_t *c, int seg, int row, const double *pose, int
     return -1;
 }
 
+/* A refit extra row does not say which candidate it copies (refit.c numbers them by first use),
+ * and matching its pose alone takes the first candidate holding an equal pose: candidates of one
+ * end point share poses, and eval on CMU 16 then read the foot labels of a candidate the path
+ * does not run through. So each run of extra rows t0..t1-1 of a path is matched as a whole to the
+ * first candidate holding those poses as consecutive rows; lseg/lrow receive the candidate
+ * segment and row for frame_label. An unmatched run keeps the per-frame search. */
+static void resolve_extra_run(const ctx_t *c, const double *poses, int t0, int t1, int *lseg, int *lrow)
+{
+    const gpm_model_t *m = c->m;
+    const int L = t1 - t0, D = c->D;
+    for (int k = 0; k < m->ncandidates; k++) {
+        const gpm_mat_t *P = &m->candidates[k].poses;
+        if (P->cols != D) continue;
+        for (int r0 = 0; r0 + L <= P->rows; r0++) {
+            int u = 0;
+            for (; u < L; u++) {
+                int d = 0;
+                while (d < D && GPM_AT(P, r0 + u, d) == poses[(size_t)(t0 + u) * D + d]) d++;
+                if (d < D) break;
+            }
+            if (u < L) continue;
+            for (u = 0; u < L; u++) {
+                lseg[t0 + u] = m->nseq + k;
+                lrow[t0 + u] = r0 + u;
+            }
+            return;
+        }
+    }
+}
+
 /* Smoothness and foot figures of path p; appends its transition frames' exp maps (per joint) to
  * tv (nrot arrays) at *ntv. */
 static int eval_path(ctx_t *c, int p, const gpm_eval_joint_t *joints, gpm_eval_path_t *E, double **tv,
@@ -633,6 +663,7 @@ static int eval_path(ctx_t *c, int p, const gpm_eval_joint_t *joints, gpm_eval_p
     int D = c->D, nseg_seq = m->nseq, rc = 0;
     int n = P->nnodes, ne;
     int *seg = gpm_malloc((size_t)n + 2, sizeof(int)), *row = gpm_malloc((size_t)n + 2, sizeof(int));
+    int *lseg = gpm_malloc((size_t)n + 2, sizeof(int)), *lrow = gpm_malloc((size_t)n + 2, sizeof(int));
     double *poses = gpm_malloc((size_t)n + 2, (size_t)D * sizeof(double));
     double *rot = NULL, *w = NULL, *fp = NULL;
     unsigned char *seam = NULL;
@@ -643,7 +674,7 @@ static int eval_path(ctx_t *c, int p, const gpm_eval_joint_t *joints, gpm_eval_p
     E->rank = P->rank;
     E->nnodes = n;
     E->seam_vel = E->seam_acc = E->inner_vel = E->inner_acc = E->foot_seam_speed = NAN;
-    if (!seg || !row || !poses) {
+    if (!seg || !row || !lseg || !lrow || !poses) {
         rc = GPM_ENOMEM;
         goto done;
     }
@@ -712,6 +743,19 @@ static int eval_path(ctx_t *c, int p, const gpm_eval_joint_t *joints, gpm_eval_p
     E->smooth_ok = !(E->seam_vel > c->o->smooth_factor) && !(E->seam_acc > c->o->smooth_factor);
     /* Foot sliding near the seams. */
     if (c->nfeet > 0 && E->nseams > 0) {
+        const int extra = m->nseq + m->ncandidates; /* gpm_eval_node's segment of refit extra rows */
+        memcpy(lseg, seg, (size_t)ne * sizeof(int));
+        memcpy(lrow, row, (size_t)ne * sizeof(int));
+        for (int t = 0; t < ne;) {
+            if (seg[t] != extra) {
+                t++;
+                continue;
+            }
+            int t1 = t + 1;
+            while (t1 < ne && seg[t1] == extra && row[t1] == row[t1 - 1] + 1) t1++;
+            resolve_extra_run(c, poses, t, t1, lseg, lrow);
+            t = t1;
+        }
         if ((rc = gpm_mat_init(&PM, ne, D)) < 0) goto done;
         for (int t = 0; t < ne; t++)
             for (int d = 0; d < D; d++) GPM_AT(&PM, t, d) = poses[(size_t)t * D + d];
@@ -734,7 +778,7 @@ static int eval_path(ctx_t *c, int p, const gpm_eval_joint_t *joints, gpm_eval_p
                 if (!near) continue;
                 int in[2];
                 for (int e = 0; e < 2; e++) {
-                    int u = t + e, lab = frame_label(c, seg[u], row[u], poses + (size_t)u * D, f);
+                    int u = t + e, lab = frame_label(c, lseg[u], lrow[u], poses + (size_t)u * D, f);
                     in[e] = lab >= 0 ? lab : fp[((size_t)u * c->nfeet + f) * 3 + m->skel->up] - mh <= c->hthr;
                 }
                 if (!in[0] || !in[1]) continue;
@@ -752,6 +796,8 @@ static int eval_path(ctx_t *c, int p, const gpm_eval_joint_t *joints, gpm_eval_p
 done:
     free(seg);
     free(row);
+    free(lseg);
+    free(lrow);
     free(poses);
     free(rot);
     free(w);

@@ -518,6 +518,59 @@ static void test_refit_matches(void **state)
     gpm_model_destroy(&m);
 }
 
+/* After a real refit (refit.c), the foot labels of the path's frames still come from the candidate
+ * the path runs through, also when another candidate, listed first, holds each of its poses (here
+ * in reverse order, blending other frames): the figures are those of the pruned model, whose node
+ * ids name the candidate. (Matching each refit row's pose alone took the decoy's labels.) */
+static void test_refit_shared_poses(void **state)
+{
+    (void)state;
+    /* the sliding march: its seams' contact figure depends on which foot is labelled planted; the
+     * decoy blends frames half a march cycle (15 frames) on, where the other foot is */
+    gpm_model_t *m = smooth_on(split_clip(march(120), "march", "march2"), slide);
+    const int N = m->X.rows, L = m->candidates[0].length, D = m->D;
+    gpm_model_endpoint_t *ep = realloc(m->endpoints, 2 * sizeof *ep);
+    assert_non_null(ep);
+    m->endpoints = ep;
+    m->endpoints[1] = (gpm_model_endpoint_t){1, 15, 1, 15 + L - 1, 1.0};
+    m->nendpoints = 2;
+    gpm_model_candidate_t *cs = realloc(m->candidates, 2 * sizeof *cs);
+    assert_non_null(cs);
+    m->candidates = cs;
+    cs[1] = cs[0];
+    gpm_model_candidate_t *Dc = &cs[0];
+    memset(Dc, 0, sizeof *Dc);
+    Dc->endpoint = 1;
+    Dc->length = L;
+    Dc->method = strdup("decoy");
+    assert_int_equal(gpm_mat_init(&Dc->poses, L, D), 0);
+    assert_int_equal(gpm_mat_init(&Dc->latent, L, 3), 0);
+    for (int k = 0; k < L; k++) {
+        for (int d = 0; d < D; d++) GPM_AT(&Dc->poses, k, d) = GPM_AT(&cs[1].poses, L - 1 - k, d);
+        for (int d = 0; d < 3; d++) GPM_AT(&Dc->latent, k, d) = GPM_AT(&cs[1].latent, L - 1 - k, d);
+    }
+    m->ncandidates = 2;
+    for (int k = 0; k < m->paths[0].nnodes; k++)
+        if (m->paths[0].nodes[k] >= N) m->paths[0].nodes[k] += L; /* the decoy's rows come first */
+    assert_int_equal(gpm_model_check(m), 0);
+    gpm_eval_t *e0 = run(m);
+    assert_true(e0->paths[0].foot_steps > 0);
+    gpm_pipeline_opts_t o;
+    gpm_pipeline_opts_init(&o);
+    assert_int_equal(gpm_stage_refit(m, &o), 0);
+    assert_int_equal(m->refit.Y.rows, N + L);
+    gpm_eval_t *e1 = run(m);
+    printf("shared poses: foot seam speed %.6g pruned, %.6g refit (%d, %d steps)\n", e0->paths[0].foot_seam_speed,
+           e1->paths[0].foot_seam_speed, e0->paths[0].foot_steps, e1->paths[0].foot_steps);
+    assert_int_equal(e1->paths[0].foot_steps, e0->paths[0].foot_steps);
+    assert_true(e1->paths[0].foot_seam_speed == e0->paths[0].foot_seam_speed);
+    assert_true(e1->foot_slide_ratio == e0->foot_slide_ratio);
+    assert_int_equal(e1->paths[0].nseams, e0->paths[0].nseams);
+    gpm_eval_destroy(e0);
+    gpm_eval_destroy(e1);
+    gpm_model_destroy(&m);
+}
+
 static void test_rejects(void **state)
 {
     (void)state;
@@ -629,6 +682,7 @@ int main(void)
         cmocka_unit_test(test_foot_sliding),
         cmocka_unit_test(test_line_parses),
         cmocka_unit_test(test_refit_matches),
+        cmocka_unit_test(test_refit_shared_poses),
         cmocka_unit_test(test_rejects),
         cmocka_unit_test(test_cli),
         cmocka_unit_test(test_pipeline_synth),

@@ -940,7 +940,7 @@ static char *eval_text(const gpm_model_t *m)
 /* a (pruned, unused candidates dropped) and b (the same graph model pruned with keep_candidates)
  * hold the same paths; each node of a is the same latent point and pose, of the same candidate
  * (end point, offsets, method) and frame, as b's; eval agrees; after refit both have the same
- * refit set and paths, and export the same clips. */
+ * refit set and paths, export the same clips, and eval as before the refit. */
 static void expect_same_paths(gpm_model_t *a, gpm_model_t *b, const gpm_pipeline_opts_t *o)
 {
     const int q = a->X.cols, D = a->D;
@@ -981,11 +981,18 @@ static void expect_same_paths(gpm_model_t *a, gpm_model_t *b, const gpm_pipeline
     }
     char *ea = eval_text(a), *eb = eval_text(b);
     assert_string_equal(ea, eb);
-    free(ea);
     free(eb);
     assert_int_equal(gpm_stage_refit(a, o), 0);
     assert_int_equal(gpm_stage_refit(b, o), 0);
     expect_roundtrip(a);
+    /* eval finds each refit row's candidate with or without the unused ones: the same figures
+     * as on the pruned model, whose node ids name the candidates */
+    char *ra = eval_text(a), *rb = eval_text(b);
+    assert_string_equal(ra, ea);
+    assert_string_equal(rb, ea);
+    free(ra);
+    free(rb);
+    free(ea);
     const gpm_model_refit_t *RA = &a->refit, *RB = &b->refit;
     assert_int_equal(RA->X.rows, RB->X.rows);
     assert_int_equal(RA->Y.rows, RB->Y.rows);
