@@ -32,8 +32,9 @@ out/jog.bvh:
 	$(GPMGM) synth --action jog --seconds 4 --fps 30 --seed 2 --start 150,0 -o $@
 
 plots: $(PLOTS)
-$(OUT)/latent.svg: $(GPMGM_MODEL)
-	$(GPMGM) plot $< --latent $@
+# The final model keeps only the kept paths' candidates; the project stage's file has them all.
+$(OUT)/latent.svg: $(GPMGM_MODEL) $(OUT)/project.xml
+	$(GPMGM) plot $< --latent $@ --candidates-from $(OUT)/project.xml
 $(OUT)/strip.svg: $(GPMGM_MODEL)
 	$(GPMGM) plot $< --strip $@ --path 0
 

@@ -26,7 +26,7 @@ else
     echo "== pipeline (gpmgm build; the clip form of gpmgm fit is not wired, so no per-stage files): $O/pipeline/"
     mkdir -p "$O/pipeline"
     "$G" build -v --actions "$O/actions.txt" -S 15 --max-per-pair 2 --k-nearest 6 --iters 100 \
-        -o "$O/pipeline/refit.xml" -d "$O/pipeline/clips"
+        --keep-candidates -o "$O/pipeline/refit.xml" -d "$O/pipeline/clips"
     cat "$O/pipeline/clips/index.tsv"
     if "$G" help plot >/dev/null 2>&1; then
         "$G" plot "$O/pipeline/refit.xml" --latent "$O/pipeline/latent.svg" --strip "$O/pipeline/strip.svg"

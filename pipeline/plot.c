@@ -20,6 +20,7 @@ void gpm_plot_opts_init(gpm_plot_opts_t *o)
     o->every = 3;
     o->lead = 9;
     o->figure_height = 150;
+    o->context = NULL;
 }
 
 int gpm_plot_opts_check(const gpm_plot_opts_t *o)
@@ -234,10 +235,20 @@ int gpm_plot_latent(const gpm_model_t *m, const gpm_plot_opts_t *o, gpm_str_t *o
     if ((rc = pca(m, &P)) < 0) return rc;
     if (m->stage >= GPM_STAGE_REFIT && m->refit.X.cols != q)
         return gpm_error(GPM_EDATA, "plot: refit latent points have %d dims, expected %d", m->refit.X.cols, q);
-    for (int c = 0; c < m->ncandidates; c++)
-        if (m->candidates[c].latent.rows > 0 && m->candidates[c].latent.cols != q)
+    /* cm: the model whose candidates are drawn; the same X, so the same projection */
+    const gpm_model_t *cm = o->context ? o->context : m;
+    if (cm != m && (cm->X.rows != m->X.rows || cm->X.cols != q))
+        return gpm_error(GPM_EUSAGE, "plot: the candidates' model has %d x %d sample points, the model %d x %d",
+                         cm->X.rows, cm->X.cols, m->X.rows, q);
+    for (int d = 0; cm != m && d < q; d++)
+        for (int r = 0; r < m->X.rows; r++)
+            if (GPM_AT(&cm->X, r, d) != GPM_AT(&m->X, r, d))
+                return gpm_error(GPM_EUSAGE, "plot: the candidates' model has other sample points (X[%d][%d]): "
+                                             "not a stage of the same run", r, d);
+    for (int c = 0; c < cm->ncandidates; c++)
+        if (cm->candidates[c].latent.rows > 0 && cm->candidates[c].latent.cols != q)
             return gpm_error(GPM_EDATA, "plot: candidate %d latent points have %d dims, expected %d", c,
-                             m->candidates[c].latent.cols, q);
+                             cm->candidates[c].latent.cols, q);
     /* Bounding box over everything drawn. */
     double umin = INFINITY, umax = -INFINITY, vmin = INFINITY, vmax = -INFINITY, u, v;
 #define GROW(u_, v_) do { umin = fmin(umin, u_); umax = fmax(umax, u_); vmin = fmin(vmin, v_); vmax = fmax(vmax, v_); } while (0)
@@ -246,9 +257,9 @@ int gpm_plot_latent(const gpm_model_t *m, const gpm_plot_opts_t *o, gpm_str_t *o
         project(&P, x, &u, &v);
         GROW(u, v);
     }
-    for (int c = 0; c < m->ncandidates; c++)
-        for (int r = 0; r < m->candidates[c].latent.rows; r++) {
-            for (int d = 0; d < q; d++) x[d] = GPM_AT(&m->candidates[c].latent, r, d);
+    for (int c = 0; c < cm->ncandidates; c++)
+        for (int r = 0; r < cm->candidates[c].latent.rows; r++) {
+            for (int d = 0; d < q; d++) x[d] = GPM_AT(&cm->candidates[c].latent, r, d);
             project(&P, x, &u, &v);
             GROW(u, v);
         }
@@ -342,20 +353,20 @@ int gpm_plot_latent(const gpm_model_t *m, const gpm_plot_opts_t *o, gpm_str_t *o
     S("<text x=\"");
     N(P.left);
     F("\" y=\"24\" font-family=\"sans-serif\" font-size=\"15\">latent space: %d samples, %d candidates, %d kept paths (stage ",
-      m->X.rows, m->ncandidates, m->npaths);
+      m->X.rows, cm->ncandidates, m->npaths);
     E(gpm_model_stage_name(m->stage) ? gpm_model_stage_name(m->stage) : "?");
     S(")</text>\n");
     /* Candidates first, so that samples and paths are drawn over them. */
     int anycand = 0;
-    for (int c = 0; c < m->ncandidates; c++) anycand |= m->candidates[c].latent.rows > 0;
+    for (int c = 0; c < cm->ncandidates; c++) anycand |= cm->candidates[c].latent.rows > 0;
     if (anycand) {
         /* Hundreds of candidates would hide the samples unless drawn faint. */
         F("<path class=\"candidates\" fill=\"none\" stroke=\"#a0a0a0\" stroke-width=\"%s\" stroke-opacity=\"%s\" d=\"",
-          m->ncandidates > 50 ? "0.5" : "1", m->ncandidates > 50 ? "0.45" : "0.9");
-        for (int c = 0; c < m->ncandidates; c++)
-            for (int r = 0; r < m->candidates[c].latent.rows; r++) {
+          cm->ncandidates > 50 ? "0.5" : "1", cm->ncandidates > 50 ? "0.45" : "0.9");
+        for (int c = 0; c < cm->ncandidates; c++)
+            for (int r = 0; r < cm->candidates[c].latent.rows; r++) {
                 double px, py;
-                for (int d = 0; d < q; d++) x[d] = GPM_AT(&m->candidates[c].latent, r, d);
+                for (int d = 0; d < q; d++) x[d] = GPM_AT(&cm->candidates[c].latent, r, d);
                 project(&P, x, &u, &v);
                 to_px(&P, u, v, &px, &py);
                 S(r == 0 ? (c == 0 ? "M" : " M") : " L");

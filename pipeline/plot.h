@@ -9,7 +9,7 @@
  * positive; a 1-D latent space gets a zero second axis), drawn with equal scales on both axes.
  * Elements: one <path class="action"> per action (one subpath per sequence of that action,
  * colour per action), one <path class="candidates"> holding every projected candidate segment
- * (thin grey), one <polyline class="kept"> per kept path (thick, dark, arrow at its end, dot at
+ * of m, or of opts.context (thin grey), one <polyline class="kept"> per kept path (thick, dark, arrow at its end, dot at
  * its start, numbered), a legend and axis labels with each axis's share of the variance.
  * Strip: the poses of kept path k, with `lead` source frames before it and `lead` target frames
  * after it, decoded (gpm_feature_decode) and run through forward kinematics; each pose is drawn in
@@ -30,6 +30,10 @@ typedef struct {
     int every;              /* strip: draw every n-th frame [3] */
     int lead;               /* strip: source / target frames around the path [9] */
     double figure_height;   /* strip: pixels per skeleton height [150] */
+    /* latent plot: draw this model's candidates instead of m's own [NULL: m's]. The prune stage
+     * keeps only the candidates of the kept paths, so the graph or project stage's model of the
+     * same run gives back the cloud they were chosen from; it must hold m's sample points X. */
+    const gpm_model_t *context;
 } gpm_plot_opts_t;
 
 void gpm_plot_opts_init(gpm_plot_opts_t *o);
@@ -37,8 +41,8 @@ void gpm_plot_opts_init(gpm_plot_opts_t *o);
 int gpm_plot_opts_check(const gpm_plot_opts_t *o) GPM_RESULT_USED;
 
 /* Append the latent-space SVG of m (any stage; candidates from PROJECTED on, paths from GRAPH
- * on) to out. o NULL = defaults. Returns 0, GPM_EUSAGE (no latent points), GPM_EDATA (node ids
- * out of range), GPM_ENOMEM. */
+ * on) to out. o NULL = defaults. Returns 0, GPM_EUSAGE (no latent points; o->context with other
+ * sample points), GPM_EDATA (node ids out of range), GPM_ENOMEM. */
 int gpm_plot_latent(const gpm_model_t *m, const gpm_plot_opts_t *o, gpm_str_t *out) GPM_RESULT_USED;
 /* Append the pose-strip SVG of kept path `path` (0-based) to out. Needs a skeleton, a layout and
  * Y. Returns 0, GPM_EUSAGE (no such path, matrix model), GPM_EDATA, GPM_ENOMEM. */

@@ -21,7 +21,9 @@ static void usage(FILE *fp)
             "    points: each action's samples (one colour per action), the interpolated candidates\n"
             "    (thin grey) and the kept paths (thick, arrow at the end), as in the paper's Fig. 10;\n"
             "  --strip: stick figures along kept path K with source and target frames around it,\n"
-            "    side view in each pose's heading frame, every N-th frame, seams dashed (Fig. 11).\n\n"
+            "    side view in each pose's heading frame, every N-th frame, seams dashed (Fig. 11).\n"
+            "A pruned model keeps only the candidates its paths run through; --candidates-from names\n"
+            "an earlier stage's model of the same run (project.xml, graph.xml) to draw all of them.\n\n"
             "Options:\n"
             "      --latent FILE   write the latent-space plot to FILE\n"
             "      --strip FILE    write the pose strip of path K to FILE\n"
@@ -30,12 +32,14 @@ static void usage(FILE *fp)
             "      --lead N        strip: source / target frames shown around the path [%d]\n"
             "      --figure-height PX  strip: pixels per skeleton height [%g]\n"
             "      --size WxH      latent plot size in pixels [%dx%d]\n"
+            "      --candidates-from MODEL  latent: draw MODEL's candidates (same sample points)\n"
+            "                      instead of the plotted model's own\n"
             "  -v, --verbose / -q, --quiet\n"
             "  -h, --help          this help\n",
             d.every, d.lead, d.figure_height, d.width, d.height);
 }
 
-enum { O_LATENT = 3200, O_STRIP, O_PATH, O_EVERY, O_LEAD, O_FIGH, O_SIZE };
+enum { O_LATENT = 3200, O_STRIP, O_PATH, O_EVERY, O_LEAD, O_FIGH, O_SIZE, O_CANDS };
 
 int gpm_cmd_plot(int argc, char **argv)
 {
@@ -43,11 +47,12 @@ int gpm_cmd_plot(int argc, char **argv)
         {"latent", required_argument, NULL, O_LATENT}, {"strip", required_argument, NULL, O_STRIP},
         {"path", required_argument, NULL, O_PATH},     {"every", required_argument, NULL, O_EVERY},
         {"lead", required_argument, NULL, O_LEAD},     {"figure-height", required_argument, NULL, O_FIGH},
-        {"size", required_argument, NULL, O_SIZE},     GPM_COMMON_LONGOPTS,
+        {"size", required_argument, NULL, O_SIZE},     {"candidates-from", required_argument, NULL, O_CANDS},
+        GPM_COMMON_LONGOPTS,
         {NULL, 0, NULL, 0}};
     gpm_common_opts_t co;
     gpm_plot_opts_t o;
-    const char *latent = NULL, *strip = NULL;
+    const char *latent = NULL, *strip = NULL, *cands = NULL;
     long v, path = 0;
     int c, r;
     gpm_common_opts_init(&co);
@@ -60,6 +65,7 @@ int gpm_cmd_plot(int argc, char **argv)
         case 'h': usage(stdout); return GPM_EXIT_OK;
         case O_LATENT: latent = optarg; break;
         case O_STRIP: strip = optarg; break;
+        case O_CANDS: cands = optarg; break;
         case O_PATH:
             if (gpm_cli_parse_long(optarg, 0, 1000000000L, &path) < 0)
                 return gpm_cli_usage(CMD, "--path expects a non-negative integer, found '%s'", optarg);
@@ -93,11 +99,16 @@ int gpm_cmd_plot(int argc, char **argv)
     if (argc - optind != 1) return gpm_cli_usage(CMD, "expected one model file, found %d argument(s)", argc - optind);
     if (!latent && !strip) return gpm_cli_usage(CMD, "nothing to do: give --latent FILE and/or --strip FILE");
     if (co.out) return gpm_cli_usage(CMD, "-o is not used: name the outputs with --latent / --strip");
+    if (cands && !latent) return gpm_cli_usage(CMD, "--candidates-from is for --latent");
     gpm_cli_apply(&co);
 
-    gpm_model_t *m = NULL;
+    gpm_model_t *m = NULL, *cm = NULL;
     gpm_str_t s = GPM_STR_INIT;
     if ((r = gpm_model_load(argv[optind], &m)) < 0) goto fail;
+    if (cands) {
+        if ((r = gpm_model_load(cands, &cm)) < 0) goto fail;
+        o.context = cm;
+    }
     if (latent) {
         if ((r = gpm_plot_latent(m, &o, &s)) < 0 || (r = gpm_file_save(latent, s.s, s.l)) < 0) goto fail;
         s.l = 0;
@@ -106,10 +117,12 @@ int gpm_cmd_plot(int argc, char **argv)
         if ((r = gpm_plot_strip(m, (int)path, &o, &s)) < 0 || (r = gpm_file_save(strip, s.s, s.l)) < 0) goto fail;
     }
     gpm_model_destroy(&m);
+    gpm_model_destroy(&cm);
     gpm_str_free(&s);
     return GPM_EXIT_OK;
 fail:
     gpm_model_destroy(&m);
+    gpm_model_destroy(&cm);
     gpm_str_free(&s);
     return gpm_cli_fail(CMD, r);
 }

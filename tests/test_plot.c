@@ -19,6 +19,7 @@
 #include "feature.h"
 #include "fileio.h"
 #include "model.h"
+#include "pipeline.h"
 #include "plot.h"
 #include "synth.h"
 
@@ -246,6 +247,62 @@ static void test_strip(void **state)
     gpm_model_destroy(&m);
 }
 
+/* The prune stage drops candidate 1 (on no path); drawing the unpruned model's candidates gives
+ * the plot of the unpruned model back, byte for byte, through the library and the command. */
+static void test_latent_context(void **state)
+{
+    (void)state;
+    gpm_model_t *m = model(), *p = NULL;
+    gpm_str_t w = GPM_STR_INIT, a = GPM_STR_INIT, b = GPM_STR_INIT, c = GPM_STR_INIT;
+    assert_int_equal(gpm_model_write(m, &w), 0);
+    assert_int_equal(gpm_model_parse("dup.xml", w.s, w.l, &p), 0);
+    p->stage = GPM_STAGE_GRAPH;
+    gpm_pipeline_opts_t po;
+    gpm_pipeline_opts_init(&po);
+    assert_int_equal(gpm_stage_prune(p, &po), 0);
+    assert_int_equal(p->ncandidates, 2);
+    gpm_plot_opts_t o;
+    gpm_plot_opts_init(&o);
+    assert_null(o.context);
+    assert_int_equal(gpm_plot_latent(m, &o, &a), 0);
+    assert_int_equal(gpm_plot_latent(p, &o, &b), 0);
+    assert_true(b.l < a.l); /* its own candidates: one fewer */
+    assert_non_null(strstr(b.s, "2 candidates"));
+    o.context = m;
+    assert_int_equal(gpm_plot_latent(p, &o, &c), 0);
+    assert_int_equal((int)c.l, (int)a.l);
+    assert_memory_equal(c.s, a.s, a.l);
+    /* the command, with the unpruned model as a file */
+    char mp[] = "/tmp/test_plot_ctx_model.xml.tmp", pp[] = "/tmp/test_plot_ctx_pruned.xml.tmp",
+         lat[] = "/tmp/test_plot_ctx_latent.svg.tmp";
+    assert_int_equal(gpm_model_save(mp, m), 0);
+    assert_int_equal(gpm_model_save(pp, p), 0);
+    char *argv[] = {"plot", pp, "--latent", lat, "--candidates-from", mp, NULL};
+    assert_int_equal(gpm_cmd_plot(6, argv), 0);
+    char *buf = NULL;
+    size_t len = 0;
+    assert_int_equal(gpm_file_slurp(lat, &buf, &len), 0);
+    assert_int_equal((int)len, (int)a.l);
+    assert_memory_equal(buf, a.s, len);
+    free(buf);
+    char *nolatent[] = {"plot", pp, "--strip", lat, "--candidates-from", mp, NULL};
+    assert_int_equal(gpm_cmd_plot(6, nolatent), 2);
+    /* a model of another run (other sample points) is refused */
+    GPM_AT(&m->X, 5, 1) += 0.25;
+    c.l = 0;
+    assert_int_equal(gpm_plot_latent(p, &o, &c), GPM_EUSAGE);
+    assert_non_null(strstr(gpm_last_error(), "X[5][1]"));
+    unlink(mp);
+    unlink(pp);
+    unlink(lat);
+    gpm_str_free(&w);
+    gpm_str_free(&a);
+    gpm_str_free(&b);
+    gpm_str_free(&c);
+    gpm_model_destroy(&p);
+    gpm_model_destroy(&m);
+}
+
 static void test_cli(void **state)
 {
     (void)state;
@@ -289,6 +346,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_latent),
         cmocka_unit_test(test_strip),
+        cmocka_unit_test(test_latent_context),
         cmocka_unit_test(test_cli),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
