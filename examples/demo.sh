@@ -17,20 +17,11 @@ case $G in /*) GA=$G ;; *) GA=$(pwd)/$G ;; esac
 case $O in /*) OA=$O ;; *) OA=$(pwd)/$O ;; esac
 printf '# the demo clips (gpmgm synth)\nwalk walk.bvh\njog  jog.bvh\n' >"$O/actions.txt.tmp"
 if cmp -s "$O/actions.txt.tmp" "$O/actions.txt"; then rm -f "$O/actions.txt.tmp"; else mv "$O/actions.txt.tmp" "$O/actions.txt"; fi
-if "$G" fit --help 2>/dev/null | grep -q -- "--actions"; then
-    echo "== pipeline (make -C examples: pipeline/gpmgm.mk, one model file per stage): $O/pipeline/"
-    env -u MAKEFLAGS -u MFLAGS make --no-print-directory -C examples GPMGM="$GA" ACTIONS="$OA/actions.txt" OUT="$OA/pipeline" all
-    echo "== final model $O/pipeline/refit.xml; transition clips ($O/pipeline/clips/index.tsv):"
-    cat "$O/pipeline/clips/index.tsv"
-else
-    echo "== pipeline (gpmgm build; the clip form of gpmgm fit is not wired, so no per-stage files): $O/pipeline/"
-    mkdir -p "$O/pipeline"
-    "$G" build -v --actions "$O/actions.txt" -S 15 --max-per-pair 2 --k-nearest 6 --iters 100 \
-        --keep-candidates -o "$O/pipeline/refit.xml" -d "$O/pipeline/clips"
-    cat "$O/pipeline/clips/index.tsv"
-    if "$G" help plot >/dev/null 2>&1; then
-        "$G" plot "$O/pipeline/refit.xml" --latent "$O/pipeline/latent.svg" --strip "$O/pipeline/strip.svg"
-    fi
-fi
-if [ -f "$O/pipeline/latent.svg" ]; then echo "== plots: $O/pipeline/latent.svg $O/pipeline/strip.svg"; fi
+echo "== pipeline (make -C examples: pipeline/gpmgm.mk, one model file per stage): $O/pipeline/"
+env -u MAKEFLAGS -u MFLAGS make --no-print-directory -C examples GPMGM="$GA" ACTIONS="$OA/actions.txt" OUT="$OA/pipeline" all
+echo "== final model $O/pipeline/refit.xml; transition clips ($O/pipeline/clips/index.tsv):"
+cat "$O/pipeline/clips/index.tsv"
+echo "== plots: $O/pipeline/latent.svg $O/pipeline/strip.svg"
+echo "== quality of the kept transitions (gpmgm eval; README \"Results\" explains the figures):"
+"$G" eval "$O/pipeline/refit.xml"
 # ---- end pipeline --------------------------------------------------------------------------------
