@@ -41,6 +41,17 @@ int gpm_cli_parse_double(const char *s, double *out)
     return 0;
 }
 
+int gpm_cli_int_opt(const char *cmd, const char *name, const char *arg, long lo, long hi, int *out)
+{
+    long v;
+    if (gpm_cli_parse_long(arg, lo, hi, &v) < 0) {
+        gpm_cli_usage(cmd, "--%s expects an integer in [%ld, %ld], found '%s'", name, lo, hi, arg);
+        return -1;
+    }
+    *out = (int)v;
+    return 0;
+}
+
 int gpm_cli_common_opt(const char *cmd, int c, const char *arg, gpm_common_opts_t *o)
 {
     long v;
@@ -49,12 +60,7 @@ int gpm_cli_common_opt(const char *cmd, int c, const char *arg, gpm_common_opts_
     case 'v': o->verbosity++; return 1;
     case 'q': o->verbosity = 0; return 1;
     case 1001:
-        if (gpm_cli_parse_long(arg, 1, 256, &v) < 0) {
-            gpm_cli_usage(cmd, "--threads expects an integer in [1, 256], found '%s'", arg);
-            return -1;
-        }
-        o->threads = (int)v;
-        return 1;
+        return gpm_cli_int_opt(cmd, "threads", arg, 1, 256, &o->threads) < 0 ? -1 : 1;
     case 1002:
         if (gpm_cli_parse_long(arg, 0, 2147483647L, &v) < 0) {
             gpm_cli_usage(cmd, "--seed expects a non-negative integer, found '%s'", arg);

@@ -71,6 +71,8 @@ int gpm_cli_max_input(const char *cmd, const char *arg);
 /* Strict integer / double option parsing (whole string, finite, in range). 0 ok, -1 bad. */
 int gpm_cli_parse_long(const char *s, long lo, long hi, long *out);
 int gpm_cli_parse_double(const char *s, double *out);
+/* --NAME taking an integer in [lo, hi] into *out. 0 ok, -1 bad (usage printed, naming the range). */
+int gpm_cli_int_opt(const char *cmd, const char *name, const char *arg, long lo, long hi, int *out);
 
 /* The command line as one string, for provenance (static storage, set by main). */
 const char *gpm_cli_command_line(void);

@@ -59,7 +59,6 @@ int gpm_cmd_eval(int argc, char **argv)
         {NULL, 0, NULL, 0}};
     gpm_common_opts_t co;
     gpm_eval_opts_t o;
-    long v;
     int c, r;
     gpm_common_opts_init(&co);
     gpm_eval_opts_init(&o);
@@ -70,14 +69,10 @@ int gpm_cmd_eval(int argc, char **argv)
         switch (c) {
         case 'h': usage(stdout); return GPM_EXIT_OK;
         case O_HELD:
-            if (gpm_cli_parse_long(optarg, 2, 1000, &v) < 0)
-                return gpm_cli_usage(CMD, "--heldout-every expects an integer in [2, 1000], found '%s'", optarg);
-            o.heldout_every = (int)v;
+            if (gpm_cli_int_opt(CMD, "heldout-every", optarg, 2, 1000, &o.heldout_every) < 0) return GPM_EXIT_USAGE;
             break;
         case O_WIN:
-            if (gpm_cli_parse_long(optarg, 0, 1000, &v) < 0)
-                return gpm_cli_usage(CMD, "--seam-window expects an integer in [0, 1000], found '%s'", optarg);
-            o.seam_window = (int)v;
+            if (gpm_cli_int_opt(CMD, "seam-window", optarg, 0, 1000, &o.seam_window) < 0) return GPM_EXIT_USAGE;
             break;
         case O_NOISE: if (parse_pos("noise", optarg, &o.noise) < 0) return GPM_EXIT_USAGE; break;
         case O_SPCT: if (parse_pos("smooth-pct", optarg, &o.smooth_pct) < 0) return GPM_EXIT_USAGE; break;

@@ -176,8 +176,7 @@ int gpm_cmd_fit(int argc, char **argv)
         case O_SEGMENTS: segments = optarg; break;
         case O_INITX: initx = optarg; break;
         case O_DIMS:
-            if (gpm_cli_parse_long(optarg, 1, 64, &v) < 0) return gpm_cli_usage(CMD, "--dims expects an integer in [1, 64], found '%s'", optarg);
-            o.q = (int)v;
+            if (gpm_cli_int_opt(CMD, "dims", optarg, 1, 64, &o.q) < 0) return GPM_EXIT_USAGE;
             break;
         case O_THETA:
             if (parse_list(optarg, theta, 3, 1) < 0) return gpm_cli_usage(CMD, "--theta expects 3 positive numbers A,B,C, found '%s'", optarg);
@@ -203,8 +202,7 @@ int gpm_cmd_fit(int argc, char **argv)
             if (gpm_cli_parse_double(optarg, &o.f_stop) < 0) return gpm_cli_usage(CMD, "--stop-at expects a number, found '%s'", optarg);
             break;
         case O_MEMORY:
-            if (gpm_cli_parse_long(optarg, 1, 1000, &v) < 0) return gpm_cli_usage(CMD, "--memory expects an integer in [1, 1000], found '%s'", optarg);
-            o.memory = (int)v;
+            if (gpm_cli_int_opt(CMD, "memory", optarg, 1, 1000, &o.memory) < 0) return GPM_EXIT_USAGE;
             break;
         case O_NOISE:
             if (gpm_cli_parse_double(optarg, &o.init_noise) < 0 || o.init_noise < 0) return gpm_cli_usage(CMD, "--init-noise expects a number >= 0, found '%s'", optarg);

@@ -53,7 +53,7 @@ int gpm_cmd_plot(int argc, char **argv)
     gpm_common_opts_t co;
     gpm_plot_opts_t o;
     const char *latent = NULL, *strip = NULL, *cands = NULL;
-    long v, path = 0;
+    long path = 0;
     int c, r;
     gpm_common_opts_init(&co);
     gpm_plot_opts_init(&o);
@@ -71,14 +71,10 @@ int gpm_cmd_plot(int argc, char **argv)
                 return gpm_cli_usage(CMD, "--path expects a non-negative integer, found '%s'", optarg);
             break;
         case O_EVERY:
-            if (gpm_cli_parse_long(optarg, 1, 10000, &v) < 0)
-                return gpm_cli_usage(CMD, "--every expects an integer in [1, 10000], found '%s'", optarg);
-            o.every = (int)v;
+            if (gpm_cli_int_opt(CMD, "every", optarg, 1, 10000, &o.every) < 0) return GPM_EXIT_USAGE;
             break;
         case O_LEAD:
-            if (gpm_cli_parse_long(optarg, 0, 10000, &v) < 0)
-                return gpm_cli_usage(CMD, "--lead expects an integer in [0, 10000], found '%s'", optarg);
-            o.lead = (int)v;
+            if (gpm_cli_int_opt(CMD, "lead", optarg, 0, 10000, &o.lead) < 0) return GPM_EXIT_USAGE;
             break;
         case O_FIGH:
             if (gpm_cli_parse_double(optarg, &o.figure_height) < 0 || !(o.figure_height >= 20 && o.figure_height <= 2000))

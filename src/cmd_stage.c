@@ -159,13 +159,7 @@ static void default_text(int id, const gpm_pipeline_opts_t *d, char *buf, size_t
 
 static int int_opt(const char *cmd, const char *name, const char *arg, long lo, long hi, int *out)
 {
-    long v;
-    if (gpm_cli_parse_long(arg, lo, hi, &v) < 0) {
-        gpm_cli_usage(cmd, "--%s expects an integer in [%ld, %ld], found '%s'", name, lo, hi, arg);
-        return -1;
-    }
-    *out = (int)v;
-    return 1;
+    return gpm_cli_int_opt(cmd, name, arg, lo, hi, out) < 0 ? -1 : 1;
 }
 
 static int size_opt(const char *cmd, const char *name, const char *arg, size_t *out)
