@@ -15,6 +15,7 @@
 #include "interpolate.h"
 #include "rotation.h"
 #include "synth.h"
+#include "fixture.h"
 
 #define PI 3.14159265358979323846
 
@@ -66,52 +67,6 @@ static gpm_clip_t *tiny_clip(int n, double speed, double rx, double ry, double d
     return c;
 }
 
-/* A stage-CONSTRAINED model of the clips (one sequence each), X a smooth curve per sequence. */
-static gpm_model_t *make_model(gpm_clip_t **clips, int n, const char *const *actions)
-{
-    gpm_model_t *m = gpm_model_init();
-    assert_non_null(m);
-    assert_int_equal(gpm_layout_build((const gpm_clip_t *const *)clips, n, 1e-6, &m->layout), 0);
-    m->skel = gpm_skeleton_dup(clips[0]->skel);
-    assert_non_null(m->skel);
-    m->seq = calloc((size_t)n, sizeof *m->seq);
-    assert_non_null(m->seq);
-    m->nseq = n;
-    int N = 0;
-    for (int c = 0; c < n; c++) N += clips[c]->nframes;
-    int D = m->layout.ndims;
-    assert_int_equal(gpm_mat_init(&m->Y, N, D), 0);
-    assert_int_equal(gpm_mat_init(&m->X, N, 2), 0);
-    int r = 0;
-    for (int c = 0; c < n; c++) {
-        gpm_mat_t R = GPM_MAT_INIT;
-        gpm_model_seq_t *S = &m->seq[c];
-        assert_int_equal(gpm_feature_encode(&m->layout, clips[c], &R, &S->origin), 0);
-        S->action = strdup(actions[c]);
-        S->first = 1;
-        S->last = clips[c]->nframes;
-        S->start = r;
-        S->nframes = clips[c]->nframes;
-        for (int t = 0; t < R.rows; t++, r++) {
-            for (int d = 0; d < D; d++) GPM_AT(&m->Y, r, d) = GPM_AT(&R, t, d);
-            double th = 2 * PI * t / R.rows;
-            GPM_AT(&m->X, r, 0) = 3.0 * c + cos(th);
-            GPM_AT(&m->X, r, 1) = sin(th);
-        }
-        gpm_mat_destroy(&R);
-    }
-    m->D = D;
-    m->W = malloc((size_t)D * sizeof *m->W);
-    for (int d = 0; d < D; d++) m->W[d] = 1;
-    m->theta[0] = m->theta[1] = 1;
-    m->theta[2] = 100;
-    m->thetad[0] = 0.1;
-    m->thetad[1] = m->thetad[2] = 1;
-    m->thetad[3] = 100;
-    m->stage = GPM_STAGE_CONSTRAINED;
-    return m;
-}
-
 static void set_endpoints(gpm_model_t *m, int n, const gpm_model_endpoint_t *e)
 {
     m->endpoints = calloc((size_t)n, sizeof *e);
@@ -136,7 +91,7 @@ static gpm_model_t *two_clip_model(int n, double rxa, double rya, double drya, d
 {
     gpm_clip_t *c[2] = {tiny_clip(n, 1.0, rxa, rya, drya), tiny_clip(n, 3.0, rxb, ryb, dryb)};
     static const char *const act[2] = {"walk", "jog"};
-    gpm_model_t *m = make_model(c, 2, act);
+    gpm_model_t *m = fx_model_from_clips(c, 2, act);
     gpm_clip_destroy(c[0]);
     gpm_clip_destroy(c[1]);
     return m;
