@@ -309,8 +309,7 @@ static int cmp_mpath(const void *xa, const void *xb)
     return (a->end > b->end) - (a->end < b->end);
 }
 
-/* First augmented id of each candidate's points (ncandidates values). */
-static int *candidate_offsets(const gpm_model_t *m)
+int *gpm_stage_candidate_offsets(const gpm_model_t *m)
 {
     int *off = gpm_malloc((size_t)m->ncandidates + 1, sizeof(int));
     if (!off) return NULL;
@@ -319,6 +318,7 @@ static int *candidate_offsets(const gpm_model_t *m)
         off[c] = r;
         r += m->candidates[c].length;
     }
+    off[m->ncandidates] = r;
     return off;
 }
 
@@ -357,7 +357,7 @@ static int graph_gpmgm(gpm_model_t *m, const gpm_pipeline_opts_t *o, const gpm_m
     size_t maxx = (size_t)P->rows + 2 * (size_t)m->ncandidates + 1;
     sigma2 = gpm_malloc((size_t)P->rows + 1, sizeof(double));
     extra = gpm_malloc(2 * maxx, sizeof(int));
-    off = candidate_offsets(m);
+    off = gpm_stage_candidate_offsets(m);
     ends = gpm_malloc((size_t)N + 1, sizeof(int));
     is_start = gpm_calloc((size_t)N + 1, 1);
     is_end = gpm_calloc((size_t)N + 1, 1);
@@ -533,7 +533,7 @@ static int cmp_ccost(const void *xa, const void *xb)
  * units (squared pose units for a model without skeleton). */
 static int graph_tgpdm(gpm_model_t *m, const gpm_pipeline_opts_t *o, const gpm_mat_t *P, pathvec_t *out)
 {
-    int *off = candidate_offsets(m), *nodes = NULL, rc = GPM_ENOMEM;
+    int *off = gpm_stage_candidate_offsets(m), *nodes = NULL, rc = GPM_ENOMEM;
     ccost_t *cc = gpm_malloc((size_t)m->ncandidates + 1, sizeof *cc);
     gpm_mat_t Ya = GPM_MAT_INIT, Yb = GPM_MAT_INIT;
     int maxlen = 0;

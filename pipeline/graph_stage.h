@@ -48,6 +48,10 @@ int gpm_stage_seq_actions(const gpm_model_t *m, int *act) GPM_RESULT_USED;
  * rows missing), GPM_ENOMEM. */
 int gpm_stage_augmented_points(const gpm_model_t *m, gpm_mat_t *P) GPM_RESULT_USED;
 
+/* First augmented id of each candidate's points, and one past the set at [ncandidates]
+ * (ncandidates + 1 ints, malloc'd; NULL when out of memory). */
+int *gpm_stage_candidate_offsets(const gpm_model_t *m);
+
 /* sigma^2 at each row of P as defined above (sigma2: caller array of P->rows doubles). With no
  * end points (empty S) every variance is theta[1] (the prior variance). The model must hold Y.
  * Returns 0 or a negative code. */

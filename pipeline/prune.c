@@ -125,31 +125,24 @@ static int owner(const renum_t *r, int n)
 static int renum_build(const gpm_model_t *m, const gpm_model_path_t *paths, size_t np, renum_t *r)
 {
     const int N = m->X.rows, nc = m->ncandidates;
+    long total = N;
+    for (int c = 0; c < nc; c++) {
+        const gpm_model_candidate_t *C = &m->candidates[c];
+        /* ids count latent rows (gpm_stage_augmented_points), which the graph stage required */
+        if (C->latent.rows != C->length)
+            return gpm_error(GPM_EDATA, "candidate %d: %d latent rows for %d poses (run the project stage)", c,
+                             C->latent.rows, C->length);
+        total += C->length;
+        if (total > INT_MAX) return gpm_error(GPM_EDATA, "the augmented latent set exceeds %d points", INT_MAX);
+    }
     r->nc = nc;
-    r->off = gpm_malloc((size_t)nc + 1, sizeof(int));
+    r->off = gpm_stage_candidate_offsets(m);
     r->newoff = gpm_malloc((size_t)nc + 1, sizeof(int));
     if (!r->off || !r->newoff) {
         renum_free(r);
         return GPM_ENOMEM;
     }
-    long total = N;
-    for (int c = 0; c < nc; c++) {
-        const gpm_model_candidate_t *C = &m->candidates[c];
-        /* ids count latent rows (gpm_stage_augmented_points), which the graph stage required */
-        if (C->latent.rows != C->length) {
-            renum_free(r);
-            return gpm_error(GPM_EDATA, "candidate %d: %d latent rows for %d poses (run the project stage)", c,
-                             C->latent.rows, C->length);
-        }
-        r->off[c] = (int)total;
-        r->newoff[c] = -1;
-        total += C->length;
-        if (total > INT_MAX) {
-            renum_free(r);
-            return gpm_error(GPM_EDATA, "the augmented latent set exceeds %d points", INT_MAX);
-        }
-    }
-    r->off[nc] = (int)total;
+    for (int c = 0; c < nc; c++) r->newoff[c] = -1;
     for (size_t p = 0; p < np; p++)
         for (int k = 0; k < paths[p].nnodes; k++) {
             int n = paths[p].nodes[k];
