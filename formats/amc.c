@@ -17,19 +17,6 @@ void gpm_amc_read_opts_init(gpm_amc_read_opts_t *o)
     o->asf_name = NULL;
 }
 
-static int next_content(gpm_scan_t *sc)
-{
-    for (;;) {
-        gpm_scan_space(sc);
-        if (gpm_scan_eof(sc)) return 0;
-        if (*sc->p == '#') {
-            gpm_scan_skip_line(sc);
-            continue;
-        }
-        return 1;
-    }
-}
-
 /* A frame-number line is one token of decimal digits. */
 static int frame_number(const char *tok, size_t len, long *n)
 {
@@ -129,7 +116,7 @@ int gpm_amc_parse(const char *path, const char *buf, size_t len, const gpm_skele
 
     double *row = NULL; /* the current frame's row: in data when kept, else scratch */
     int hint = 0;
-    while (next_content(sc)) {
+    while (gpm_scan_next_content(sc)) {
         long no;
         if (*sc->p == ':') {
             if (nframes) {

@@ -39,15 +39,7 @@ int gpm_annotations_parse(const char *path, const char *buf, size_t len, gpm_ann
     *out = NULL;
     if (!a) return GPM_ENOMEM;
     gpm_scan_init(&sc, path, buf, len);
-    while (!gpm_scan_eof(&sc)) {
-        if (gpm_scan_at_eol(&sc)) {
-            if (!gpm_scan_eol(&sc)) break;
-            continue;
-        }
-        if (*sc.p == '#') {
-            gpm_scan_skip_line(&sc);
-            continue;
-        }
+    while (gpm_scan_next_content(&sc)) {
         const char *tok[5];
         size_t tl[5];
         int k = 0;

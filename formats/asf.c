@@ -47,20 +47,6 @@ void gpm_asf_read_opts_init(gpm_asf_read_opts_t *o)
     o->up = -1;
 }
 
-/* Move to the first token of the next line that is neither blank nor a '#' comment; 0 at EOF. */
-static int next_content(gpm_scan_t *sc)
-{
-    for (;;) {
-        gpm_scan_space(sc);
-        if (gpm_scan_eof(sc)) return 0;
-        if (*sc->p == '#') {
-            gpm_scan_skip_line(sc);
-            continue;
-        }
-        return 1;
-    }
-}
-
 static int expect_eol(gpm_scan_t *sc, const char *after)
 {
     const char *tok;
@@ -124,7 +110,7 @@ static int parse_units(asf_t *a)
     const char *tok;
     size_t len;
     char q[48];
-    while (next_content(sc) && *sc->p != ':') {
+    while (gpm_scan_next_content(sc) && *sc->p != ':') {
         gpm_scan_token(sc, &tok, &len);
         if (gpm_tok_eq_nocase(tok, len, "mass")) {
             double m;
@@ -169,7 +155,7 @@ static int parse_root(asf_t *a)
     size_t len;
     char q[48];
     a->root_seen = 1;
-    while (next_content(sc) && *sc->p != ':') {
+    while (gpm_scan_next_content(sc) && *sc->p != ':') {
         gpm_scan_token(sc, &tok, &len);
         if (gpm_tok_eq_nocase(tok, len, "order")) {
             int seen = 0;
@@ -201,7 +187,7 @@ static int parse_root(asf_t *a)
 static int read_limit(gpm_scan_t *sc, double lim[2], int k)
 {
     char q[48];
-    if (!next_content(sc)) return gpm_scan_error(sc, "expected limit pair %d, found end of file", k + 1);
+    if (!gpm_scan_next_content(sc)) return gpm_scan_error(sc, "expected limit pair %d, found end of file", k + 1);
     if (*sc->p != '(') {
         const char *tok;
         size_t len;
@@ -263,7 +249,7 @@ static int parse_bone(asf_t *a)
     bone_t *b = &a->nodes[bi];
     b->line = begin_line;
     for (;;) {
-        if (!next_content(sc))
+        if (!gpm_scan_next_content(sc))
             return gpm_scan_error(sc, "expected 'end' of the bone begun at line %ld, found end of file",
                                   begin_line);
         gpm_scan_token(sc, &tok, &len);
@@ -343,7 +329,7 @@ static int parse_bonedata(asf_t *a)
     const char *tok;
     size_t len;
     char q[48];
-    while (next_content(sc) && *sc->p != ':') {
+    while (gpm_scan_next_content(sc) && *sc->p != ':') {
         gpm_scan_token(sc, &tok, &len);
         if (!gpm_tok_eq_nocase(tok, len, "begin"))
             return gpm_scan_error(sc, "expected 'begin' of a bone in :bonedata, found %s",
@@ -363,14 +349,14 @@ static int parse_hierarchy(asf_t *a)
     char q[48];
     if (a->hier_seen) return gpm_scan_error(sc, "second :hierarchy section");
     a->hier_seen = 1;
-    if (!next_content(sc)) return gpm_scan_error(sc, "expected 'begin' of :hierarchy, found end of file");
+    if (!gpm_scan_next_content(sc)) return gpm_scan_error(sc, "expected 'begin' of :hierarchy, found end of file");
     gpm_scan_token(sc, &tok, &len);
     if (!gpm_tok_eq_nocase(tok, len, "begin"))
         return gpm_scan_error(sc, "expected 'begin' of :hierarchy, found %s",
                               gpm_tok_quote(tok, len, q, sizeof q));
     if (expect_eol(sc, "begin") < 0) return GPM_EDATA;
     for (;;) {
-        if (!next_content(sc))
+        if (!gpm_scan_next_content(sc))
             return gpm_scan_error(sc, "expected 'end' of :hierarchy, found end of file");
         gpm_scan_token(sc, &tok, &len);
         if (gpm_tok_eq_nocase(tok, len, "end")) break;
@@ -486,7 +472,7 @@ static int parse_all(asf_t *a)
     size_t len;
     char q[48];
     int rc;
-    if (!next_content(sc)) return gpm_scan_error(sc, "expected ASF sections, found an empty file");
+    if (!gpm_scan_next_content(sc)) return gpm_scan_error(sc, "expected ASF sections, found an empty file");
     while (!gpm_scan_eof(sc)) {
         long line = sc->line;
         gpm_scan_token(sc, &tok, &len);
@@ -495,7 +481,7 @@ static int parse_all(asf_t *a)
                                   ":hierarchy...), found %s", gpm_tok_quote(tok, len, q, sizeof q));
         if (gpm_tok_eq_nocase(tok, len, ":version")) {
             gpm_scan_skip_line(sc);
-            if (!next_content(sc)) break;
+            if (!gpm_scan_next_content(sc)) break;
         } else if (gpm_tok_eq_nocase(tok, len, ":name")) {
             gpm_scan_token(sc, &tok, &len);
             if (len > GPM_ASF_MAX_NAME) return gpm_scan_error(sc, "skeleton name too long");
@@ -505,7 +491,7 @@ static int parse_all(asf_t *a)
             memcpy(a->name, tok, len);
             a->name[len] = '\0';
             gpm_scan_skip_line(sc);
-            if (!next_content(sc)) break;
+            if (!gpm_scan_next_content(sc)) break;
         } else if (gpm_tok_eq_nocase(tok, len, ":units")) {
             if (expect_eol(sc, ":units") < 0 || (rc = parse_units(a)) < 0) return GPM_EDATA;
         } else if (gpm_tok_eq_nocase(tok, len, ":root")) {
@@ -516,7 +502,7 @@ static int parse_all(asf_t *a)
         } else if (gpm_tok_eq_nocase(tok, len, ":hierarchy")) {
             if (expect_eol(sc, ":hierarchy") < 0) return GPM_EDATA;
             if ((rc = parse_hierarchy(a)) < 0) return rc;
-            if (!next_content(sc)) break;
+            if (!gpm_scan_next_content(sc)) break;
         } else {
             /* :documentation and sections we do not use (e.g. :skin): free text up to the next
              * section. Only :documentation is expected; say so for others. */
@@ -524,7 +510,7 @@ static int parse_all(asf_t *a)
                 gpm_log(GPM_LOG_WARN, "%s:%ld: skipping ASF section %s", sc->path, line,
                         gpm_tok_quote(tok, len, q, sizeof q));
             gpm_scan_skip_line(sc);
-            while (next_content(sc) && *sc->p != ':') gpm_scan_skip_line(sc);
+            while (gpm_scan_next_content(sc) && *sc->p != ':') gpm_scan_skip_line(sc);
         }
     }
     return 0;

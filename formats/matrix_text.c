@@ -18,15 +18,7 @@ int gpm_matrix_text_parse(const char *path, const char *buf, size_t len, gpm_mat
     m->rows = m->cols = m->ld = 0;
     m->data = NULL;
     gpm_scan_init(&sc, path, buf, len);
-    while (!gpm_scan_eof(&sc)) {
-        if (gpm_scan_at_eol(&sc)) {
-            if (!gpm_scan_eol(&sc)) break;
-            continue;
-        }
-        if (*sc.p == '#') {
-            gpm_scan_skip_line(&sc);
-            continue;
-        }
+    while (gpm_scan_next_content(&sc)) {
         long k = 0;
         while (!gpm_scan_at_eol(&sc)) {
             double x;

@@ -68,6 +68,16 @@ void gpm_scan_skip_line(gpm_scan_t *sc)
     if (sc->p < sc->end) take_eol(sc);
 }
 
+int gpm_scan_next_content(gpm_scan_t *sc)
+{
+    for (;;) {
+        gpm_scan_space(sc);
+        if (gpm_scan_eof(sc)) return 0;
+        if (*sc->p != '#') return 1;
+        gpm_scan_skip_line(sc);
+    }
+}
+
 int gpm_scan_token(gpm_scan_t *sc, const char **tok, size_t *len)
 {
     gpm_scan_blank(sc);

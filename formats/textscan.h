@@ -29,6 +29,9 @@ int gpm_scan_at_eol(gpm_scan_t *sc);
 int gpm_scan_eol(gpm_scan_t *sc);
 /* Skip to the start of the next line. */
 void gpm_scan_skip_line(gpm_scan_t *sc);
+/* Move to the first token of the next line that is neither blank nor a '#' comment (the
+ * comment rule every text format here shares); 0 at end of input. */
+int gpm_scan_next_content(gpm_scan_t *sc);
 /* Next blank-separated token on the current line: sets tok and len and returns 1, or 0 at line end. */
 int gpm_scan_token(gpm_scan_t *sc, const char **tok, size_t *len);
 /* 1 when the token equals word (case-sensitive). */
