@@ -343,35 +343,37 @@ void gpm_cli_set_command_line(int argc, char **argv)
 
 const char *gpm_cli_command_line(void) { return command_line; }
 
-int gpm_cli_time_opt(const char *cmd, const char *name, const char *arg, long max_frames, int *frames,
-                     double *seconds)
+int gpm_cli_time_opt(const char *cmd, const char *name, const char *arg, long lo, long hi, double max_seconds,
+                     int *frames, double *seconds)
 {
     size_t n = strlen(arg);
     char buf[64];
-    if (n > 0 && n < sizeof buf && arg[n - 1] == 's') {
+    if (n > 0 && n < sizeof buf && (arg[n - 1] == 's' || arg[n - 1] == 'f')) {
+        memcpy(buf, arg, n - 1);
+        buf[n - 1] = '\0';
+    } else if (n < sizeof buf) {
+        memcpy(buf, arg, n + 1);
+    } else {
+        buf[0] = '\0';
+    }
+    if (n > 1 && arg[n - 1] == 's') {
         double v;
-        memcpy(buf, arg, n - 1);
-        buf[n - 1] = '\0';
-        if (gpm_cli_parse_double(buf, &v) < 0 || v < 0 || v > max_frames / 30.0) {
-            gpm_cli_usage(cmd, "--%s expects a duration (1s, 0.5s, 30f or a frame count), found '%s'", name, arg);
-            return -1;
+        if (gpm_cli_parse_double(buf, &v) == 0 && v >= 0 && v <= max_seconds) {
+            *seconds = v;
+            return 0;
         }
-        *seconds = v;
-        return 0;
-    }
-    if (n > 0 && n < sizeof buf && arg[n - 1] == 'f') {
-        memcpy(buf, arg, n - 1);
-        buf[n - 1] = '\0';
-        arg = buf;
-    }
-    long v;
-    if (gpm_cli_parse_long(arg, 0, max_frames, &v) < 0) {
-        gpm_cli_usage(cmd, "--%s expects a duration (1s, 0.5s, 30f or a frame count), found '%s'", name, arg);
+    } else if (buf[0] && buf[strspn(buf, "-0123456789")] == '\0') {
+        long v;
+        if (gpm_cli_parse_long(buf, lo, hi, &v) == 0) {
+            *frames = (int)v;
+            *seconds = -1;
+            return 0;
+        }
+        gpm_cli_usage(cmd, "--%s expects an integer in [%ld, %ld] (frames, or seconds: 1.0s), found '%s'", name, lo, hi, arg);
         return -1;
     }
-    *frames = (int)v;
-    *seconds = -1;
-    return 0;
+    gpm_cli_usage(cmd, "--%s expects frames or seconds (e.g. 30, 30f or 1.0s), found '%s'", name, arg);
+    return -1;
 }
 
 /* The subcommand, for messages: the second word of the command line. */

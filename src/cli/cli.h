@@ -99,11 +99,11 @@ int gpm_cli_parse_double(const char *s, double *out);
 /* --NAME taking an integer in [lo, hi] into *out. 0 ok, -1 bad (usage printed, naming the range). */
 int gpm_cli_int_opt(const char *cmd, const char *name, const char *arg, long lo, long hi, int *out);
 
-/* --NAME taking a duration: "1s" / "0.5s" (seconds: *seconds set, *frames untouched) or "30f" /
- * "30" (frames, a bare number as before: *frames set, *seconds = -1). Frames in [0, max_frames],
- * seconds in [0, max_frames / 30]. 0 ok, -1 bad (usage printed). */
-int gpm_cli_time_opt(const char *cmd, const char *name, const char *arg, long max_frames, int *frames,
-                     double *seconds);
+/* --NAME taking a duration, the one parser of every time flag: "0.5s" (seconds in [0, max_seconds]:
+ * *seconds set, *frames untouched) or "30f" / "30" (frames in [lo, hi], a bare number as before:
+ * *frames set, *seconds = -1). 0 ok, -1 bad (usage printed, naming the flag and the forms). */
+int gpm_cli_time_opt(const char *cmd, const char *name, const char *arg, long lo, long hi, double max_seconds,
+                     int *frames, double *seconds);
 /* Up-front checks of outputs, so a long run does not fail at its end: the folder of file path
  * (what = the option naming it, "-o") exists and can be written ("-" passes; with create, a
  * folder the command will create passes too), or folder dir can be created (its nearest existing

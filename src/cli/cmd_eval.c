@@ -294,7 +294,7 @@ int gpm_cmd_eval(int argc, char **argv)
         case O_MINACT: {
             int fr = 0;
             double sec = -1;
-            if (gpm_cli_time_opt(CMD, "min-action", optarg, 1000000L, &fr, &sec) < 0) goto usage_fail;
+            if (gpm_cli_time_opt(CMD, "min-action", optarg, 0, 1000000L, 1e6 / 30, &fr, &sec) < 0) goto usage_fail;
             if (sec < 0) {
                 gpm_cli_usage(CMD, "--min-action takes seconds (0.5s): the clips' frame rate is the model's");
                 goto usage_fail;

@@ -271,36 +271,16 @@ static int choice_opt(const char *cmd, const char *name, const char *arg, const 
     return -1;
 }
 
-/* Frame counts given in seconds ("1.5s"), converted once the frame rate is known (0 = given in
+/* Frame counts given in seconds ("1.5s"), converted once the frame rate is known (-1 = given in
  * frames). */
 typedef struct {
     double S, min_separation, lead_in, lead_out;
 } time_secs_t;
 
-/* An integer frame count, or seconds with an 's' ("0.5s") into *secs. */
+/* A frame count or a duration in seconds into *secs (-1 = given in frames), by the CLI's one parser. */
 static int frames_opt(const char *cmd, const char *name, const char *arg, long lo, long hi, int *out, double *secs)
 {
-    size_t n = strlen(arg);
-    if (n > 1 && arg[n - 1] == 's') {
-        char num[64];
-        double v;
-        if (n - 1 < sizeof num) {
-            memcpy(num, arg, n - 1);
-            num[n - 1] = '\0';
-            if (gpm_cli_parse_double(num, &v) == 0 && v >= 0 && v <= 1e6) {
-                *secs = v > 0 ? v : -1; /* -1: zero seconds */
-                return 1;
-            }
-        }
-        gpm_cli_usage(cmd, "--%s expects frames or seconds (e.g. 30 or 1.0s), found '%s'", name, arg);
-        return -1;
-    }
-    *secs = 0;
-    if (arg[strspn(arg, "-0123456789")] != '\0') {
-        gpm_cli_usage(cmd, "--%s expects frames or seconds (e.g. 30 or 1.0s), found '%s'", name, arg);
-        return -1;
-    }
-    return int_opt(cmd, name, arg, lo, hi, out);
+    return gpm_cli_time_opt(cmd, name, arg, lo, hi, 1e6, out, secs) < 0 ? -1 : 1;
 }
 
 /* The frame counts given in seconds, at the model's frame rate (rows frame_time apart). */
@@ -309,9 +289,9 @@ static int resolve_secs(const time_secs_t *ts, double frame_time, gpm_pipeline_o
     const double *sec[4] = {&ts->S, &ts->min_separation, &ts->lead_in, &ts->lead_out};
     int *fr[4] = {&o->S, &o->endpoints.min_separation, &o->lead_in, &o->lead_out};
     for (int k = 0; k < 4; k++) {
-        if (*sec[k] == 0) continue;
+        if (*sec[k] < 0) continue;
         if (!(frame_time > 0)) return gpm_error(GPM_EDATA, "a time in seconds needs the model's frame rate, which it does not record");
-        double f = *sec[k] < 0 ? 0 : *sec[k] / frame_time;
+        double f = *sec[k] / frame_time;
         *fr[k] = (int)lround(f);
         if (k == 0 && *fr[k] < 1) *fr[k] = 1;
     }
@@ -381,8 +361,8 @@ static int pipeline_opt(const char *cmd, int c, const char *arg, gpm_pipeline_op
     case O_DISTINCT: o->prune.distinct_ends = 1; return 1;
     case O_KEEPCAND: o->prune.keep_candidates = 1; return 1;
     case O_LOOPS: o->loops = 1; return 1;
-    case O_LEADIN: return gpm_cli_time_opt(cmd, "lead-in", arg, 1000000L, &o->lead_in, &o->lead_in_s) < 0 ? -1 : 1;
-    case O_LEADOUT: return gpm_cli_time_opt(cmd, "lead-out", arg, 1000000L, &o->lead_out, &o->lead_out_s) < 0 ? -1 : 1;
+    case O_LEADIN: return gpm_cli_time_opt(cmd, "lead-in", arg, 0, 1000000L, 1e6 / 30, &o->lead_in, &o->lead_in_s) < 0 ? -1 : 1;
+    case O_LEADOUT: return gpm_cli_time_opt(cmd, "lead-out", arg, 0, 1000000L, 1e6 / 30, &o->lead_out, &o->lead_out_s) < 0 ? -1 : 1;
     case O_NOFOOTFIX: o->foot_fix = 0; return 1;
     case O_WACC: return dbl_opt(cmd, "w-accel", arg, &o->w_accel);
     case O_GRAPHK: return choice_opt(cmd, "graph", arg, graph_names, NCHOICES(graph_names), &o->graph_free);
@@ -390,7 +370,7 @@ static int pipeline_opt(const char *cmd, int c, const char *arg, gpm_pipeline_op
     case O_MINACT: {
         int fr = -1;
         double sec = -1;
-        if (gpm_cli_time_opt(cmd, "min-action", arg, 1000000L, &fr, &sec) < 0) return -1;
+        if (gpm_cli_time_opt(cmd, "min-action", arg, 0, 1000000L, 1e6 / 30, &fr, &sec) < 0) return -1;
         if (sec >= 0) {
             o->min_action_s = sec;
             o->min_action_frames = -1;
@@ -761,6 +741,7 @@ static int parse_args(const command_t *c, const stage_t *st, int argc, char **ar
     int clips_ok = c->kind == K_BUILD || c->kind == K_FIT;
     int opt, r, since = 0; /* clips since the last --action */
     memset(a, 0, sizeof *a);
+    a->secs = (time_secs_t){-1, -1, -1, -1};
     gpm_common_opts_init(&a->co);
     gpm_pipeline_opts_init(&a->po);
     gpm_mocap_opts_init(&a->mo);
