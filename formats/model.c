@@ -206,6 +206,8 @@ int gpm_model_check(const gpm_model_t *m)
               "model: sequence %d (%s): rows %d..%d outside X's %d rows", s, S->action, S->start,
               S->start + S->nframes - 1, N);
         CHECK(S->first >= 0 && S->last >= 0, "model: sequence %d (%s): negative frame range", s, S->action);
+        CHECK(S->source_frame_time >= 0 && S->source_frame_time < 1e6, "model: sequence %d (%s): source frame time %g s",
+              s, S->action, S->source_frame_time);
     }
 
     CHECK(m->approx == GPM_APPROX_DENSE || ((m->approx == GPM_APPROX_DTC || m->approx == GPM_APPROX_FITC) &&
@@ -520,6 +522,10 @@ int gpm_model_write(const gpm_model_t *m, gpm_str_t *o)
         PUT(put_attr_i(o, "last", S->last));
         PUT(put_attr_i(o, "start", S->start));
         PUT(put_attr_i(o, "nframes", S->nframes));
+        if (S->source_frame_time > 0) {
+            snprintf(what, sizeof what, "seq[%d].source-frame-time", s);
+            PUT(put_attr_d(o, "source-frame-time", S->source_frame_time, what));
+        }
         snprintf(what, sizeof what, "seq[%d].pos", s);
         PUT(gpm_str_puts(o, " pos=\""));
         PUT(put_dlist(o, S->origin.pos, 3, what));
@@ -1047,6 +1053,9 @@ static int read_sequences(const ld_t *ld, xmlNode *n, gpm_model_t *m)
         PUT(get_count(ld, c, "last", &S->last));
         PUT(get_count(ld, c, "start", &S->start));
         PUT(get_count(ld, c, "nframes", &S->nframes));
+        /* optional: models written before it was recorded load with 0 (frames then estimated) */
+        if (xmlHasProp(c, (const xmlChar *)"source-frame-time"))
+            PUT(get_double(ld, c, "source-frame-time", &S->source_frame_time));
         xmlChar *v = xmlGetProp(c, (const xmlChar *)"pos");
         if (!v) return lerr(ld, c, "<seq> lacks attribute pos");
         int rc = parse_doubles(ld, c, (const char *)v, S->origin.pos, 3, "seq pos", 0);
@@ -1584,6 +1593,7 @@ int gpm_model_diff_opts(const gpm_model_t *a, const gpm_model_t *b, const gpm_mo
         DIFF(dint(d, SN("last"), A->last, B->last));
         DIFF(dint(d, SN("start"), A->start, B->start));
         DIFF(dint(d, SN("nframes"), A->nframes, B->nframes));
+        DIFF(dnum(d, SN("source_frame_time"), A->source_frame_time, B->source_frame_time));
         DIFF(dvec(d, SN("pos"), A->origin.pos, B->origin.pos, 3));
         DIFF(dnum(d, SN("heading"), A->origin.heading, B->origin.heading));
 #undef SN
@@ -1676,4 +1686,42 @@ int gpm_model_diff(const gpm_model_t *a, const gpm_model_t *b, double tol, char 
     gpm_model_diff_opts_init(&o);
     o.tol = tol;
     return gpm_model_diff_opts(a, b, &o, msg, msgsize);
+}
+
+int gpm_model_seq_frame(const gpm_model_seq_t *S, double frame_time, int row, int *frame, double *seconds)
+{
+    double f, sft = S->source_frame_time;
+    int estimate = 0;
+    if (S->first >= 1 && sft > 0 && frame_time > 0) {
+        f = S->first + row * frame_time / sft;
+    } else if (S->first >= 1 && S->last > S->first && S->nframes >= 2) {
+        f = S->first + (double)row * (S->last - S->first) / (S->nframes - 1);
+        sft = (S->nframes - 1) * frame_time / (S->last - S->first);
+        estimate = S->last - S->first + 1 != S->nframes;
+    } else {
+        f = row + 1;
+        sft = frame_time;
+    }
+    long n = lround(f);
+    if (S->first >= 1 && S->last >= S->first) n = n < S->first ? S->first : n > S->last ? S->last : n;
+    *frame = (int)n;
+    if (seconds) *seconds = (n - 1) * (sft > 0 ? sft : 0);
+    return estimate;
+}
+
+int gpm_model_seq_row(const gpm_model_seq_t *S, double frame_time, int frame)
+{
+    double r;
+    if (S->nframes < 1) return -1;
+    if (S->first >= 1 && S->last >= S->first) {
+        if (frame < S->first || frame > S->last) return -1;
+        if (S->source_frame_time > 0 && frame_time > 0) r = (frame - S->first) * S->source_frame_time / frame_time;
+        else if (S->last > S->first) r = (double)(frame - S->first) * (S->nframes - 1) / (S->last - S->first);
+        else r = 0;
+    } else {
+        if (frame < 1 || frame > S->nframes) return -1;
+        r = frame - 1;
+    }
+    long k = lround(r);
+    return (int)(k < 0 ? 0 : k > S->nframes - 1 ? S->nframes - 1 : k);
 }

@@ -57,6 +57,10 @@ typedef struct {
     int start;           /* first row of this sequence in X and Y */
     int nframes;         /* rows */
     gpm_seq_start_t origin;
+    /* Seconds per frame of the source file (its own rate, before the fit resampled it): row r
+     * lies at source frame first + r * layout.frame_time / source_frame_time. 0 = not recorded
+     * (a matrix fit, or a model written before the attribute existed). */
+    double source_frame_time;
 } gpm_model_seq_t;
 
 typedef struct {
@@ -147,6 +151,16 @@ typedef struct {
     /* stage >= REFIT */
     gpm_model_refit_t refit;
 } gpm_model_t;
+
+/* Row `row` (0-based) of sequence S, at the fit's frame_time, as a 1-based frame of its source
+ * file, the nearest one (rows between two source frames when the fit interpolated a rate); *seconds
+ * (may be NULL) the time of that frame from the file's first frame. Without source_frame_time
+ * (older models) the rows are spread proportionally over first..last: exact when the fit kept
+ * the rate, an estimate (to a frame or two) when it resampled; returns 1 then, else 0. */
+int gpm_model_seq_frame(const gpm_model_seq_t *S, double frame_time, int row, int *frame, double *seconds);
+/* The inverse: the row (0-based) of S nearest 1-based source frame `frame`, or -1 when the frame
+ * lies outside the range first..last the sequence holds. */
+int gpm_model_seq_row(const gpm_model_seq_t *S, double frame_time, int frame);
 
 /* Options of gpm_model_diff_opts. */
 typedef struct {

@@ -227,31 +227,36 @@ static int make_dirs(const char *dir)
     return 0;
 }
 
-/* Row f of sequence S as a 1-based frame of its source clip: proportional over the recorded range
- * (exact when the rows are the frames first..last; resampled sequences map by time). */
-static int clip_frame(const gpm_model_seq_t *S, int f)
-{
-    if (S->first < 1 || S->last < S->first || S->nframes < 2) return f + 1;
-    return S->first + (int)lround((double)f * (S->last - S->first) / (S->nframes - 1));
-}
-
 static int tsv_safe(const char *s) { return !strpbrk(s, "\t\r\n"); }
 
-/* Seconds from the source file's first frame to its 1-based frame sf: the sequence's rows are
- * ft apart and span its recorded frames first..last, which gives the file's frame period. */
-static double clip_seconds(const gpm_model_seq_t *S, int sf, double ft)
+/* ", frames FIRST-LAST" of sequence s's source file (empty when it records no range). */
+static const char *seq_range(const gpm_model_t *m, int s, char *buf, size_t n)
 {
-    if (S->first < 1 || S->last <= S->first || S->nframes < 2) return (sf - 1) * ft;
-    return (sf - 1) * ((S->nframes - 1) * ft / (S->last - S->first));
+    const gpm_model_seq_t *S = &m->seq[s];
+    if (S->first >= 1 && S->last >= S->first) snprintf(buf, n, ", frames %d-%d", S->first, S->last);
+    else buf[0] = '\0';
+    return buf;
+}
+
+/* "frame F (T s)": row `row` of sequence s as a frame of its source file, and its time. */
+static const char *seq_at(const gpm_model_t *m, int s, int row, char *buf, size_t n)
+{
+    int f;
+    double t;
+    gpm_model_seq_frame(&m->seq[s], m->layout.frame_time, row, &f, &t);
+    snprintf(buf, n, "frame %d (%.2f s)", f, t);
+    return buf;
 }
 
 /* One side of an index row: file, 1-based sequence, 1-based source frame, seconds. */
 static int put_side(gpm_str_t *idx, const gpm_model_t *m, int s, int row)
 {
     const gpm_model_seq_t *S = &m->seq[s];
-    int sf = clip_frame(S, row), rc;
+    int sf, rc;
+    double t;
     char sec[32];
-    snprintf(sec, sizeof sec, "%.3f", clip_seconds(S, sf, m->layout.frame_time));
+    gpm_model_seq_frame(S, m->layout.frame_time, row, &sf, &t);
+    snprintf(sec, sizeof sec, "%.3f", t);
     if ((rc = gpm_str_printf(idx, "%s\t%d\t%d\t%s\t", S->source ? S->source : "-", s + 1, sf, sec)) < 0) return rc;
     return 0;
 }
@@ -326,6 +331,7 @@ int gpm_stage_export(const gpm_model_t *m, const gpm_pipeline_opts_t *o, const c
     gpm_clip_t *clip = NULL;
     unsigned char *warned = NULL;
     gpm_prior_t *fom = NULL; /* --decode fo */
+    char range[48];
     if (!names || !(path = gpm_malloc(cap, 1))) {
         rc = GPM_ENOMEM;
         goto done;
@@ -335,6 +341,15 @@ int gpm_stage_export(const gpm_model_t *m, const gpm_pipeline_opts_t *o, const c
                            "target_file\ttarget_seq\ttarget_frame\ttarget_s\tcost\tlead_in\tpath_frames\tlead_out\t"
                            "leave_s\tleave_s_to_end\tenter_s\tenter_s_to_end\n"));
     if (m->npaths == 0) gpm_log(GPM_LOG_WARN, "export: the model keeps no paths: the index lists no clips");
+    for (int s = 0; s < m->nseq; s++) {
+        int f;
+        if (gpm_model_seq_frame(&m->seq[s], m->layout.frame_time, 0, &f, NULL) == 1) {
+            gpm_log(GPM_LOG_WARN, "export: the model does not record its clips' own frame rates (written before "
+                                  "gpmgm did), so the source frames index.tsv gives for resampled clips are estimates "
+                                  "(a frame or two off); a model fitted again records them");
+            break;
+        }
+    }
     double ft = m->layout.frame_time > 0 ? m->layout.frame_time : 1.0 / 30;
     int lead_in = o->lead_in_s >= 0 ? (int)lround(o->lead_in_s / ft) : o->lead_in;
     int lead_out = o->lead_out_s >= 0 ? (int)lround(o->lead_out_s / ft) : o->lead_out;
@@ -374,18 +389,22 @@ int gpm_stage_export(const gpm_model_t *m, const gpm_pipeline_opts_t *o, const c
         PUT(gpm_export_path_clip_fo(m, p, lead_in, lead_out, fom, &clip, &in));
         const gpm_model_seq_t *SA = &m->seq[in.source_seq], *SB = &m->seq[in.target_seq];
         if (in.lead_in < lead_in && !warned[2 * in.source_seq]) {
+            char at[64];
             warned[2 * in.source_seq] = 1;
-            gpm_log(GPM_LOG_WARN, "export: %s (%s, %d frames): a transition leaves it %.2f s after its start, so "
+            gpm_log(GPM_LOG_WARN, "export: %s (%s%s): a transition leaves it at %s, %.2f s after the first frame used, so "
                                   "%s shows %.2f s of %s before the transition instead of the %.2f s asked",
-                    SA->source ? SA->source : "source clip", SA->action, SA->nframes, in.source_frame * ft, names[p],
+                    SA->source ? SA->source : "source clip", SA->action, seq_range(m, in.source_seq, range, sizeof range),
+                    seq_at(m, in.source_seq, in.source_frame, at, sizeof at), in.source_frame * ft, names[p],
                     in.lead_in * ft, SA->action, lead_in * ft);
         }
         if (in.lead_out < lead_out && !warned[2 * in.target_seq + 1]) {
+            char at[64];
             warned[2 * in.target_seq + 1] = 1;
-            gpm_log(GPM_LOG_WARN, "export: %s (%s, %d frames): a transition enters it %.2f s before its end, so "
+            gpm_log(GPM_LOG_WARN, "export: %s (%s%s): a transition enters it at %s, %.2f s before the last frame used, so "
                                   "%s shows %.2f s of %s after the transition instead of the %.2f s asked",
-                    SB->source ? SB->source : "target clip", SB->action, SB->nframes,
-                    (SB->nframes - 1 - in.target_frame) * ft, names[p], in.lead_out * ft, SB->action, lead_out * ft);
+                    SB->source ? SB->source : "target clip", SB->action, seq_range(m, in.target_seq, range, sizeof range),
+                    seq_at(m, in.target_seq, in.target_frame, at, sizeof at), (SB->nframes - 1 - in.target_frame) * ft,
+                    names[p], in.lead_out * ft, SB->action, lead_out * ft);
         }
         if (feet.nfeet > 0) {
             gpm_footplant_stats_t fs;

@@ -87,8 +87,9 @@ int gpm_stage_fit_clips(const gpm_clip_t *const *clips, const char *const *actio
     if ((rc = gpm_gpdm_init_approx(&g, &Y, nclips, starts, go.q, approx, approx ? nind : 0)) < 0) goto fail;
     gpdm_ready = 1;
     if ((rc = gpm_gpdm_init_start(&g, &go)) < 0 || (rc = gpm_gpdm_init_inducing(&g)) < 0) goto fail;
-    gpm_log(GPM_LOG_INFO, "[gpmgm fit] %d clips, %d frames, %d feature dims (%d before dropping constants), q=%d, %s GPs%s",
-            nclips, N, L.ndims, L.nfull, go.q, gpm_approx_name(approx), approx ? "" : " (exact)");
+    gpm_log(GPM_LOG_INFO, "[gpmgm fit] %d clips, %d frames at %.6g fps, %d feature dims (%d before dropping constants), "
+            "q=%d, %s GPs%s", nclips, N, clips[0]->frame_time > 0 ? 1 / clips[0]->frame_time : 0, L.ndims, L.nfull, go.q,
+            gpm_approx_name(approx), approx ? "" : " (exact)");
     if (approx) gpm_log(GPM_LOG_INFO, "[gpmgm fit] %d inducing points for f_O, %d for f_D", g.nind, g.nindd);
     gpm_gpdm_fit_t res;
     go.restart_every = o->checkpoint_every;
@@ -124,6 +125,7 @@ int gpm_stage_fit_clips(const gpm_clip_t *const *clips, const char *const *actio
         s->last = clips[c]->nframes;
         s->start = starts[c];
         s->nframes = clips[c]->nframes;
+        s->source_frame_time = clips[c]->frame_time; /* gpm_stage_fit: the rate before resampling */
         s->origin = origin[c];
     }
     m->Y = Y;
@@ -160,6 +162,7 @@ int gpm_stage_fit(const gpm_fit_clip_t *specs, int nclips, const gpm_mocap_opts_
     gpm_clip_t **clips = NULL;
     const char **actions = NULL;
     long *first = NULL, *last = NULL;
+    double *src_ft = NULL;
     int rc = 0;
 
     *out = NULL;
@@ -168,7 +171,8 @@ int gpm_stage_fit(const gpm_fit_clip_t *specs, int nclips, const gpm_mocap_opts_
     actions = gpm_calloc((size_t)nclips, sizeof *actions);
     first = gpm_calloc((size_t)nclips, sizeof *first);
     last = gpm_calloc((size_t)nclips, sizeof *last);
-    if (!clips || !actions || !first || !last) { rc = GPM_ENOMEM; goto done; }
+    src_ft = gpm_calloc((size_t)nclips, sizeof *src_ft);
+    if (!clips || !actions || !first || !last || !src_ft) { rc = GPM_ENOMEM; goto done; }
     for (int c = 0; c < nclips; c++) {
         char path[4096];
         long f, l;
@@ -177,6 +181,7 @@ int gpm_stage_fit(const gpm_fit_clip_t *specs, int nclips, const gpm_mocap_opts_
         if ((rc = gpm_mocap_read(specs[c].spec, mo, &clips[c])) < 0) goto done;
         actions[c] = specs[c].action;
         last[c] = f + clips[c]->nframes - 1;
+        src_ft[c] = clips[c]->frame_time;
         if (o->fps > 0 && fabs(1.0 / clips[c]->frame_time - o->fps) > 1e-6 * o->fps) {
             gpm_clip_t *r = NULL;
             if ((rc = gpm_clip_resample(clips[c], o->fps, &r)) < 0) {
@@ -189,16 +194,19 @@ int gpm_stage_fit(const gpm_fit_clip_t *specs, int nclips, const gpm_mocap_opts_
         if ((rc = set_str(&clips[c]->source, path)) < 0) goto done;
     }
     if ((rc = gpm_stage_fit_clips((const gpm_clip_t *const *)clips, actions, nclips, o, out)) < 0) goto done;
-    /* Record the source frame range as the user gave it (before resampling). */
+    /* Record the source frame range as the user gave it and the file's own rate (before
+     * resampling), so every frame a person reads can be the file's own. */
     for (int c = 0; c < nclips; c++) {
         gpm_model_seq_t *s = &(*out)->seq[c];
         s->first = (int)first[c];
         s->last = (int)last[c];
+        s->source_frame_time = src_ft[c];
     }
 done:
     for (int c = 0; clips && c < nclips; c++) gpm_clip_destroy(clips[c]);
     free(clips);
     free(last);
+    free(src_ft);
     free(actions);
     free(first);
     return rc;

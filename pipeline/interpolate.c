@@ -195,12 +195,17 @@ static int grid_offsets(int S, int steps, int lo, int hi, int *off)
  * (and its sequence from 1), which the CLI uses to show it once per clip. */
 static void log_clip(const gpm_model_t *m, int e, const char *what, int s, int f, int before, int after, int S)
 {
-    if (before < S || after < S)
+    if (before < S || after < S) {
+        const gpm_model_seq_t *Q = &m->seq[s];
+        double ft = m->layout.frame_time > 0 ? m->layout.frame_time : 1.0 / 30, t;
+        int sf;
+        gpm_model_seq_frame(Q, m->layout.frame_time, f, &sf, &t);
         gpm_log(GPM_LOG_WARN,
-                "interpolate: sequence %d (%s, %s): end point %d %ss at frame %d of %d with %d frames before "
-                "and %d after, fewer than S = %d: its sample window is clipped",
-                s + 1, m->seq[s].action, m->seq[s].source ? m->seq[s].source : "no file", e + 1, what, f + 1,
-                m->seq[s].nframes, before, after, S);
+                "interpolate: sequence %d (%s, %s, frames %d-%d): end point %d %ss at frame %d (%.2f s) with %.2f s "
+                "before and %.2f s after, less than S = %d frames (%.2f s): its sample window is clipped",
+                s + 1, Q->action, Q->source ? Q->source : "no file", Q->first >= 1 ? Q->first : 1,
+                Q->first >= 1 ? Q->last : Q->nframes, e + 1, what, sf, t, before * ft, after * ft, S, S * ft);
+    }
 }
 
 int gpm_interpolate_run(gpm_model_t *m, const gpm_interp_opts_t *io)

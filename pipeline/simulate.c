@@ -1,5 +1,6 @@
 #include "simulate.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -9,6 +10,30 @@ void gpm_simulate_opts_init(gpm_simulate_opts_t *o)
 {
     memset(o, 0, sizeof *o);
     o->steps = 120;
+    o->seconds = -1;
+}
+
+int gpm_simulate_start_row(const gpm_model_t *m, const gpm_simulate_opts_t *o, int *row)
+{
+    *row = 0;
+    if (o->seq < 0 || o->seq >= m->nseq) return gpm_error(GPM_EUSAGE, "sequence %d out of range [1, %d]", o->seq + 1, m->nseq);
+    const gpm_model_seq_t *S = &m->seq[o->seq];
+    int f0 = S->first >= 1 ? S->first : 1, f1 = S->first >= 1 ? S->last : S->nframes, f = o->frame;
+    if (o->seconds >= 0) {
+        /* the file's frame period: recorded, else what the rows spread over the range imply */
+        double ft = m->layout.frame_time, sft = S->source_frame_time;
+        if (!(sft > 0)) sft = S->first >= 1 && S->last > S->first && S->nframes >= 2 ? (S->nframes - 1) * ft / (S->last - S->first) : ft;
+        if (!(sft > 0)) return gpm_error(GPM_EUSAGE, "a start in seconds needs the model's frame rate, which it does not record");
+        f = 1 + (int)lround(o->seconds / sft);
+    } else if (f == 0) {
+        f = f0;
+    }
+    int r = gpm_model_seq_row(S, m->layout.frame_time, f);
+    if (r < 0)
+        return gpm_error(GPM_EUSAGE, "frame %d is outside sequence %d (%s, %s): it holds its frames %d-%d", f, o->seq + 1,
+                         S->action, S->source ? S->source : "no file", f0, f1);
+    *row = r;
+    return 0;
 }
 
 int gpm_simulate_run(const gpm_model_t *m, const gpm_simulate_opts_t *o, gpm_mat_t *latent, gpm_mat_t *poses,
@@ -22,14 +47,13 @@ int gpm_simulate_run(const gpm_model_t *m, const gpm_simulate_opts_t *o, gpm_mat
     if (clip) *clip = NULL;
     if (o->steps < 1 || o->steps > 10000000) return gpm_error(GPM_EUSAGE, "--steps must be in [1, 1e7], found %d", o->steps);
     if (q > 8) return gpm_error(GPM_EUSAGE, "simulate supports up to 8 latent dims, the model has %d", q);
-    if (o->seq < 0 || o->seq >= m->nseq) return gpm_error(GPM_EUSAGE, "sequence %d out of range [1, %d]", o->seq + 1, m->nseq);
-    if (!o->use_latent && (o->frame < 0 || o->frame >= m->seq[o->seq].nframes))
-        return gpm_error(GPM_EUSAGE, "frame %d out of range [1, %d] of sequence %d", o->frame + 1, m->seq[o->seq].nframes, o->seq + 1);
+    int row = 0;
+    if ((rc = gpm_simulate_start_row(m, o, &row)) < 0) return rc;
     if (clip && !m->skel) return gpm_error(GPM_EUSAGE, "the model has no skeleton (a matrix fit): nothing to decode");
     if ((rc = gpm_prior_init(m, GPM_PRIOR_AUTO, &p)) < 0) return rc;
     if ((rc = gpm_prior_ws_init(p, 1, &ws)) < 0) goto done;
     if ((rc = gpm_mat_init(&Xs, o->steps, q)) < 0 || (rc = gpm_mat_init(&Ys, o->steps, D)) < 0) goto done;
-    for (int k = 0; k < q; k++) x[k] = o->use_latent ? o->x0[k] : GPM_AT(&m->X, m->seq[o->seq].start + o->frame, k);
+    for (int k = 0; k < q; k++) x[k] = o->use_latent ? o->x0[k] : GPM_AT(&m->X, m->seq[o->seq].start + row, k);
     double *y = gpm_malloc((size_t)D, sizeof(double));
     if (!y) { rc = GPM_ENOMEM; goto done; }
     for (int t = 0; t < o->steps; t++) {

@@ -299,11 +299,11 @@ static void test_grid_and_clipping(void **state)
     assert_int_equal(rc, 0);
     assert_int_equal(m->ncandidates, 147 + 75);
     assert_int_equal(gpm_model_check(m), 0);
-    /* (sequences, end points and frames counted from 1 in what a person reads) */
+    /* (sequences, end points and the clip's own frames counted from 1, seconds beside them) */
     assert_non_null(strstr(logbuf, "sequence 1 ("));
-    assert_non_null(strstr(logbuf, "end point 2 leaves at frame 6 of 61 with 5 frames before"));
+    assert_non_null(strstr(logbuf, "end point 2 leaves at frame 6 (0.17 s) with 0.17 s before"));
     assert_non_null(strstr(logbuf, "sequence 2 ("));
-    assert_non_null(strstr(logbuf, "end point 2 enters at frame 59 of 61 with 30 frames before and 2 after"));
+    assert_non_null(strstr(logbuf, "end point 2 enters at frame 59 (1.93 s) with 1.00 s before and 0.07 s after"));
     assert_non_null(strstr(logbuf, "clipped"));
     assert_null(strstr(logbuf, "end point 1 "));
     assert_non_null(strstr(logbuf, "222 candidate segments (slerp)"));

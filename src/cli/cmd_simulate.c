@@ -21,7 +21,9 @@ static void usage(FILE *fp)
             "the poses to a BVH placed where the start sequence begins. A model after `gpmgm refit`\n"
             "uses its transitions too.\n\n"
             "Options:\n"
-            "      --from SEQ:FRAME   start at this training frame (1-based) [1:1]\n"
+            "      --from SEQ:FRAME   start at this frame of sequence SEQ's source file (both from 1,\n"
+            "                         as index.tsv numbers them; SEQ:2.5s: seconds from the file's\n"
+            "                         first frame) [1 at its first frame used]\n"
             "      --from-latent X,Y,Z  start at this latent point instead\n"
             "      --steps N          frames to generate, the start included [%d]\n"
             "      --latent FILE      also write the latent rollout as a text matrix\n"
@@ -45,11 +47,11 @@ int gpm_cmd_simulate(int argc, char **argv)
     while ((c = getopt_long(argc, argv, "o:h", longopts, NULL)) != -1) {
         switch (c) {
         case 3401: {
-            int s, f, n = 0;
-            if (sscanf(optarg, "%d:%d%n", &s, &f, &n) != 2 || optarg[n] || s < 1 || f < 1)
-                return gpm_cli_usage(CMD, "--from expects SEQ:FRAME (1-based), found '%s'", optarg);
+            int s, n = 0;
+            if (sscanf(optarg, "%d:%n", &s, &n) != 1 || n == 0 || s < 1)
+                return gpm_cli_usage(CMD, "--from expects SEQ:FRAME or SEQ:SECONDSs (1-based), found '%s'", optarg);
+            if (gpm_cli_time_opt(CMD, "from", optarg + n, 1, 100000000L, 1e9, &so.frame, &so.seconds) < 0) return GPM_EXIT_USAGE;
             so.seq = s - 1;
-            so.frame = f - 1;
             break;
         }
         case 3402: {
@@ -80,6 +82,11 @@ int gpm_cmd_simulate(int argc, char **argv)
         int q = m->X.cols;
         gpm_model_destroy(&m);
         return gpm_cli_usage(CMD, "--from-latent has %d values, the model's latent space has %d", so.use_latent, q);
+    }
+    int row;
+    if (!so.use_latent && gpm_simulate_start_row(m, &so, &row) < 0) {
+        gpm_model_destroy(&m);
+        return gpm_cli_usage(CMD, "--from: %s", gpm_last_error());
     }
     gpm_mat_t X = GPM_MAT_INIT;
     gpm_clip_t *clip = NULL;

@@ -44,3 +44,72 @@ expect 2 "--min-action expects (frames or seconds|a duration)" "$G" endpoints "$
 expect 0 "" "$G" endpoints "$F/fit.xml" --min-action 0.2s -o "$F/d.xml"
 expect 2 "--min-action takes seconds" "$G" eval "$F/m.xml" -d "$F/clips" --min-action 15
 expect 0 "" "$G" eval "$F/m.xml" -d "$F/clips" --min-action 0.2s
+
+echo "newuser #2: the source file's own frames, exact at 120.005 and 50 fps (index.tsv, export's warnings, simulate --from)"
+# Two clips at 120.005 fps whose Head Yrotation is 0.05 degrees x (the file's 1-based frame - 1),
+# so any pose names its source frame by itself, whatever the fit resampled (30 fps, not a divisor).
+# head_ramp IN OUT: that rewrite of a synth BVH
+head_ramp() {
+    awk '/^MOTION/ { motion = 1; print; next }
+        !motion { print; if ($1 == "JOINT" || $1 == "ROOT") j = $2
+                  if ($1 == "CHANNELS") { for (k = 3; k <= NF; k++) { n++; if (j == "Head" && $k == "Yrotation") col = n } } next }
+        motion && /^Frame/ { print; next }
+        motion { $col = sprintf("%.6f", 0.05 * f++); print }' "$1" >"$2"
+}
+# head_frame CLIP.bvh FRAME: the source frame the clip's 1-based frame FRAME shows (the ramp read back)
+head_frame() {
+    awk -v want="$2" '/^MOTION/ { motion = 1; next }
+        !motion { if ($1 == "JOINT" || $1 == "ROOT") j = $2
+                  if ($1 == "CHANNELS") { for (k = 3; k <= NF; k++) { n++; if (j == "Head" && $k == "Yrotation") col = n } } next }
+        /^Frame/ { next }
+        { if (++f == want) { v = $col / 0.05 + 1; printf "%d\n", v < 0 ? v - 0.5 : v + 0.5; exit } }' "$1"
+}
+# 120.005 fps is decimated by 4 (within 1e-4 of 120), 50 fps is interpolated (30/50 is no divisor)
+for rate in 120.005 50; do
+    r=${rate%.*}
+    "$G" synth --action walk --seconds 3 --fps $rate --seed 1 -o "$F/w0-$r.bvh" >/dev/null 2>&1
+    "$G" synth --action jog --seconds 3 --fps $rate --seed 2 --start 150,0 -o "$F/j0-$r.bvh" >/dev/null 2>&1
+    head_ramp "$F/w0-$r.bvh" "$F/w$r.bvh"
+    head_ramp "$F/j0-$r.bvh" "$F/j$r.bvh"
+    [ "$(head_frame "$F/w$r.bvh" 100)" = 100 ] && ok || bad "#2 the head ramp does not read back: $(head_frame "$F/w$r.bvh" 301)"
+    # shellcheck disable=SC2086
+    "$G" build --action walk "$F/w$r.bvh:3-" --action jog "$F/j$r.bvh" ${FS% -q} --lead-in 10s -o "$F/m$r.xml" -d "$F/c$r" >"$F/b$r.log" 2>&1
+    if [ -f "$F/c$r/index.tsv" ]; then
+        ok
+        rows=0
+        while IFS='	' read -r clip _ _ _ sfile sseq sframe ss tfile tseq tframe ts _ lin pf _; do
+            [ "$clip" = clip ] && continue
+            rows=$((rows + 1))
+            want_s=$(head_frame "$F/c$r/$clip" $((lin + 1)))
+            want_t=$(head_frame "$F/c$r/$clip" $((lin + pf)))
+            [ "$sframe" = "$want_s" ] && ok || bad "#2 $clip: index.tsv says source frame $sframe of $sfile, the clip's pose there is frame $want_s"
+            [ "$tframe" = "$want_t" ] && ok || bad "#2 $clip: index.tsv says target frame $tframe of $tfile, the clip's pose there is frame $want_t"
+            awk -v f="$sframe" -v s="$ss" -v rate="$rate" 'BEGIN { d = (f - 1) / rate - s; exit !(d * d < 0.0005^2) }' && ok || bad "#2 $clip: source_s $ss is not (frame $sframe - 1) / $rate"
+            awk -v f="$tframe" -v s="$ts" -v rate="$rate" 'BEGIN { d = (f - 1) / rate - s; exit !(d * d < 0.0005^2) }' && ok || bad "#2 $clip: target_s $ts is not (frame $tframe - 1) / $rate"
+            # export's warning names the same frame (the 10 s lead-in cannot be had)
+            grep -q "$(basename "$sfile") (.*frames [0-9]*-[0-9]*): a transition leaves it at frame $sframe (" "$F/b$r.log" && ok \
+                || bad "#2 $clip: export's warning does not say frame $sframe: $(grep 'leaves it' "$F/b$r.log" | head -n1)"
+            # simulate --from SEQ:FRAME (the index's numbering) starts at the path's first pose
+            "$G" simulate "$F/m$r.xml" --from "$sseq:$sframe" --steps 1 --latent "$F/x0.txt" -o "$F/sim.bvh" >/dev/null 2>&1
+            n0=$(awk -v p="$rows" '/<nodes n=/ && ++k == p { sub(/.*">/, ""); print $1 + 1; exit }' "$F/m$r.xml")
+            awk -v r="$n0" 'FNR == NR { if ($0 !~ /^#/ && NF) { for (k = 1; k <= NF; k++) a[k] = $k; n = NF }; next }
+                /<X rows=/ { x = 1; next } x && ++i == r { sub(/ *<r>/, ""); sub(/<\/r>/, ""); for (k = 1; k <= n; k++) { d = $k - a[k]; if (d * d > 1e-20) exit 1 } found = 1; exit }
+                END { exit !found }' "$F/x0.txt" "$F/m$r.xml" && ok || bad "#2 simulate --from $sseq:$sframe does not start at the path's first pose (row $n0)"
+        done <"$F/c$r/index.tsv"
+        [ "$rows" -ge 2 ] && ok || bad "#2 the $rate fps build kept $rows paths"
+    else
+        bad "#2 the $rate fps build failed: $(tail -3 "$F/b$r.log")"
+    fi
+done
+# simulate --from: the file's frames, seconds, and a frame the sequence does not hold named as such
+expect 0 "" "$G" simulate "$F/m120.xml" --from 1:2.5s --steps 2 -o "$F/sim.bvh"
+expect 2 "frame 1 is outside sequence 1 \(walk, .*w120.bvh\): it holds its frames 3-360" "$G" simulate "$F/m120.xml" --from 1:1 -o "$F/sim.bvh"
+absent "$F/sim1.bvh" "simulate refused"
+# a model written before the source rate was recorded still loads and exports: its frames are
+# estimated (spread over the range, as before) and export says so
+sed 's/ source-frame-time="[^"]*"//' "$F/m120.xml" >"$F/old120.xml"
+expect 0 "does not record its clips' own frame rates.*estimates" "$G" export "$F/old120.xml" -d "$F/old-clips"
+[ "$(cut -f1-4 "$F/old-clips/index.tsv")" = "$(cut -f1-4 "$F/c120/index.tsv")" ] && ok || bad "#2 the old model exports other clips"
+expect 0 "" "$G" export "$F/m120.xml" -d "$F/new-clips"
+grep -q "own frame rates" "$T/err.txt" && bad "#2 a model with the source rate warns of estimates" || ok
+
