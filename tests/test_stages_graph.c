@@ -638,8 +638,8 @@ static void test_tgpdm_picks_smallest_seam(void **state)
     m->thetad[0] = m->thetad[1] = m->thetad[2] = 1, m->thetad[3] = 1e4;
     m->nseq = 2;
     m->seq = calloc(2, sizeof *m->seq);
-    m->seq[0] = (gpm_model_seq_t){gpm_strdup("walk"), NULL, 0, 0, 0, 40, {{0, 0, 0}, 0}};
-    m->seq[1] = (gpm_model_seq_t){gpm_strdup("jog"), NULL, 0, 0, 40, 40, {{0, 0, 0}, 0}};
+    m->seq[0] = (gpm_model_seq_t){gpm_strdup("walk"), NULL, 0, 0, 0, 40, {{0, 0, 0}, 0}, 0};
+    m->seq[1] = (gpm_model_seq_t){gpm_strdup("jog"), NULL, 0, 0, 40, 40, {{0, 0, 0}, 0}, 0};
     add_endpoint(m, 0, 20, 1, 7);
     const int to_off[2] = {12, 8}; /* bad (fb = 19), good (fb = 15), the bad one stored first */
     for (int c = 0; c < 2; c++) {

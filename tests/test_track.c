@@ -425,7 +425,7 @@ static void test_changes(void **st)
     m->seq[0].action = gpm_strdup("idle");
     m->seq[0].source = gpm_strdup("cmu/16/16_01.amc");
     m->seq[0].first = 1, m->seq[0].last = 51;
-    m->seq[1] = (gpm_model_seq_t){gpm_strdup("jump"), gpm_strdup("cmu/16/16_01.amc"), 52, 227, 32, 32, {{0, 0, 0}, 0}};
+    m->seq[1] = (gpm_model_seq_t){gpm_strdup("jump"), gpm_strdup("cmu/16/16_01.amc"), 52, 227, 32, 32, {{0, 0, 0}, 0}, 0};
     assert_int_equal(gpm_model_check(m), 0);
     gpm_track_opts_t o;
     gpm_track_opts_init(&o);
