@@ -14,11 +14,15 @@
 #include "util.h"
 
 /* Compare texts a (la bytes) and b (lb bytes): numbers x of a and y of b agree when
- * |x - y| <= tol + rtol |y|, the model diff's rule. Returns 0 when they agree, 1 when they
- * differ with msg (if msgsize > 0) naming the first difference, e.g.
+ * |x - y| <= tol + rtol |y|, the model diff's rule. Returns the number of differences found, up to
+ * max (>= 1; the comparison stops there), 0 when the texts agree, each difference a line of msg
+ * (if msgsize > 0; as many as fit), e.g.
  * "line 12, number 3: 0.5 vs 0.50001 (|diff| 1e-05 > 1e-06 = atol 1e-06 + rtol 0 x |b|)" or
- * "line 3: 'Hips {' vs 'Hip {'"; GPM_EUSAGE for a negative or NaN tolerance. */
-int gpm_text_diff(const char *a, size_t la, const char *b, size_t lb, double tol, double rtol, char *msg,
+ * "line 3: 'Hips {' vs 'Hip {'". Every number of a line is compared; a text difference is the
+ * last one counted on its line (past it the lines no longer align); lines only one file has are
+ * one difference ("lines 40-52: only in the first file"). GPM_EUSAGE for a negative or NaN
+ * tolerance or max < 1. */
+int gpm_text_diff(const char *a, size_t la, const char *b, size_t lb, double tol, double rtol, int max, char *msg,
                   size_t msgsize);
 
 #endif

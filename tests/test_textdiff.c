@@ -1,5 +1,5 @@
 /* test_textdiff.c: the numeric text comparison behind `gpmgm diff` on clips and eval lines
- * (formats/textdiff.h): text exact, numbers within the tolerance, the first difference named. */
+ * (formats/textdiff.h): text exact, numbers within the tolerance, every difference named up to max. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -11,7 +11,7 @@
 
 static int td(const char *a, const char *b, double tol, double rtol, char *msg, size_t n)
 {
-    return gpm_text_diff(a, strlen(a), b, strlen(b), tol, rtol, msg, n);
+    return gpm_text_diff(a, strlen(a), b, strlen(b), tol, rtol, 1, msg, n);
 }
 
 static void test_numbers_within_tolerance(void **state)
@@ -28,8 +28,8 @@ static void test_numbers_within_tolerance(void **state)
     assert_int_equal(td("0.0017\n", "-0.0003\n", 0.01, 1, msg, sizeof msg), 0);
     /* the count of numbers is structure: 3 numbers vs 2 */
     assert_int_equal(td("a 1 2 3\n", "a 1 2\n", 1, 0, msg, sizeof msg), 1);
-    assert_int_equal(gpm_text_diff("a", 1, "a", 1, -1, 0, msg, sizeof msg), GPM_EUSAGE);
-    assert_int_equal(gpm_text_diff("a", 1, "a", 1, 0, -1, msg, sizeof msg), GPM_EUSAGE);
+    assert_int_equal(gpm_text_diff("a", 1, "a", 1, -1, 0, 1, msg, sizeof msg), GPM_EUSAGE);
+    assert_int_equal(gpm_text_diff("a", 1, "a", 1, 0, -1, 1, msg, sizeof msg), GPM_EUSAGE);
 }
 
 static void test_text_exact(void **state)
@@ -60,12 +60,35 @@ static void test_lines(void **state)
     assert_int_equal(td("same\n", "same\n", 0, 0, NULL, 0), 0);
 }
 
+static void test_every_difference(void **state)
+{
+    (void)state;
+    char msg[1024];
+    const char *a = "Frames: 3\n1 2 3\n4 5 6\nJOINT Hips 7\n", *b = "Frames: 3\n1 2.5 3.5\n4 5 6\nJOINT Hip 7\nx\ny\n";
+    /* two numbers on line 2, the text of line 4, the two lines only b has: 4 differences */
+    assert_int_equal(gpm_text_diff(a, strlen(a), b, strlen(b), 0.1, 0, 100, msg, sizeof msg), 4);
+    assert_string_equal(msg, "line 2, number 2: 2 vs 2.5 (|diff| 0.5 > 0.1 = atol 0.1 + rtol 0 x |b|)\n"
+                             "line 2, number 3: 3 vs 3.5 (|diff| 0.5 > 0.1 = atol 0.1 + rtol 0 x |b|)\n"
+                             "line 4: 'Hips 7' vs 'Hip 7'\n"
+                             "lines 5-6: only in the second file");
+    /* max stops the comparison; a short buffer still holds whole leading lines */
+    assert_int_equal(gpm_text_diff(a, strlen(a), b, strlen(b), 0.1, 0, 2, msg, sizeof msg), 2);
+    assert_null(strstr(msg, "line 4"));
+    char small[20];
+    assert_int_equal(gpm_text_diff(a, strlen(a), b, strlen(b), 0.1, 0, 100, small, sizeof small), 4);
+    assert_int_equal(strlen(small), sizeof small - 1);
+    assert_int_equal(gpm_text_diff(a, strlen(a), a, strlen(a), 0, 0, 100, msg, sizeof msg), 0);
+    assert_string_equal(msg, "");
+    assert_int_equal(gpm_text_diff("a", 1, "a", 1, 0, 0, 0, msg, sizeof msg), GPM_EUSAGE);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_numbers_within_tolerance),
         cmocka_unit_test(test_text_exact),
         cmocka_unit_test(test_lines),
+        cmocka_unit_test(test_every_difference),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

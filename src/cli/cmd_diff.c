@@ -28,8 +28,10 @@ static void usage(FILE *fp)
             "line and tool version are ignored unless --provenance.\n"
             "Files that are not XML (BVH clips, index.tsv, eval lines) are compared line by line:\n"
             "the same lines, the same text (names, keywords, separators) exactly, the numbers in\n"
-            "them within the same tolerance; the first difference is shown, e.g.\n"
-            "  a.bvh b.bvh differ: line 212, number 7: 0.5 vs 0.50001 (|diff| 1e-05 > 1e-06 = ...)\n\n"
+            "them within the same tolerance; every difference up to --max, e.g.\n"
+            "  a.bvh b.bvh differ, 2 differences:\n"
+            "  line 212, number 7: 0.5 vs 0.50001 (|diff| 1e-05 > 1e-06 = atol 1e-06 + rtol 0 x |b|)\n"
+            "  line 215: 'Hips' vs 'Hip'\n\n"
             "Options:\n"
             "  -t, --tol T         absolute tolerance atol [%g]\n"
             "      --rtol R        relative tolerance rtol [%g]\n"
@@ -111,7 +113,7 @@ int gpm_cmd_diff(int argc, char **argv)
         rc = 1;
         snprintf(msg, size, "%s is a model (XML) file, %s is not", xa ? pa : pb, xa ? pb : pa);
     } else if (!xa) {
-        rc = gpm_text_diff(ta, la, tb, lb, o.tol, o.rtol, msg, size);
+        rc = gpm_text_diff(ta, la, tb, lb, o.tol, o.rtol, o.max, msg, size);
     } else if ((rc = gpm_model_parse(pa, ta, la, &a)) < 0 || (rc = gpm_model_parse(pb, tb, lb, &b)) < 0) {
         gpm_cli_error("diff", "%s", gpm_last_error());
         gpm_model_destroy(&a);
@@ -134,7 +136,8 @@ int gpm_cmd_diff(int argc, char **argv)
     if (rc > 0 && !quiet) {
         if (rc >= o.max && o.max > 1) printf("%s %s differ: the first %d differences (--max %d):\n%s\n", pa, pb, rc, o.max, msg);
         else if (rc == 1 && o.max == 1) printf("%s %s differ: %s\n", pa, pb, msg);
-        else printf("%s %s differ in %d value%s:\n%s\n", pa, pb, rc, rc == 1 ? "" : "s", msg);
+        else if (xa) printf("%s %s differ in %d value%s:\n%s\n", pa, pb, rc, rc == 1 ? "" : "s", msg);
+        else printf("%s %s differ, %d difference%s:\n%s\n", pa, pb, rc, rc == 1 ? "" : "s", msg);
     }
     free(msg);
     return rc == 0 ? GPM_EXIT_OK : GPM_EXIT_DATA;

@@ -113,3 +113,15 @@ expect 0 "does not record its clips' own frame rates.*estimates" "$G" export "$F
 expect 0 "" "$G" export "$F/m120.xml" -d "$F/new-clips"
 grep -q "own frame rates" "$T/err.txt" && bad "#2 a model with the source rate warns of estimates" || ok
 
+
+echo "newuser #6: a text diff (clips, index.tsv, eval lines) lists every difference up to --max"
+cp "$F/clips/index.tsv" "$F/i1.tsv"
+awk -F'\t' 'BEGIN { OFS = "\t" } NR == 2 { $7 = $7 + 5; $13 = $13 * 2 } NR == 3 { $2 = "run" } { print }' "$F/clips/index.tsv" >"$F/i2.tsv"
+printf 'extra\n' >>"$F/i2.tsv"
+"$G" diff --tol 1e-6 "$F/i1.tsv" "$F/i2.tsv" >"$T/out.txt" 2>&1
+[ $? -eq 1 ] && [ "$(grep -c '^line ' "$T/out.txt")" -eq 4 ] && ok || bad "#6 text diff showed $(grep -c '^line ' "$T/out.txt") of 4 differences: $(head -5 "$T/out.txt")"
+[ "$(grep -c '^line 2, number [0-9]*: ' "$T/out.txt")" -eq 2 ] && grep -q "^line 3: 'jog" "$T/out.txt" && grep -q "^line 4: only in the second file" "$T/out.txt" && ok \
+    || bad "#6 text diff: $(cat "$T/out.txt")"
+"$G" diff --tol 1e-6 --max 2 "$F/i1.tsv" "$F/i2.tsv" >"$T/out.txt" 2>&1
+[ "$(grep -c '^line ' "$T/out.txt")" -eq 2 ] && grep -q "the first 2 differences (--max 2)" "$T/out.txt" && ok || bad "#6 text diff --max 2: $(cat "$T/out.txt")"
+expect 0 "" "$G" diff "$F/i1.tsv" "$F/clips/index.tsv"
