@@ -73,6 +73,7 @@ int gpm_cmd_convert(int argc, char **argv)
         }
     }
     if (argc - optind != 2) return gpm_cli_usage("convert", "expected IN and OUT");
+    if ((rc = gpm_cli_check_out_file("convert", "OUT", argv[optind + 1], 0)) != 0) return rc;
     gpm_clip_t *clip = NULL;
     if ((rc = gpm_mocap_read(argv[optind], &mo, &clip)) < 0) return gpm_cli_fail("convert", rc);
     if (fps > 0) {

@@ -96,6 +96,9 @@ int gpm_cmd_plot(int argc, char **argv)
     if (!latent && !strip) return gpm_cli_usage(CMD, "nothing to do: give --latent FILE and/or --strip FILE");
     if (co.out) return gpm_cli_usage(CMD, "-o is not used: name the outputs with --latent / --strip");
     if (cands && !latent) return gpm_cli_usage(CMD, "--candidates-from is for --latent");
+    if ((latent && (r = gpm_cli_check_out_file(CMD, "--latent", latent, 0)) != 0) ||
+        (strip && (r = gpm_cli_check_out_file(CMD, "--strip", strip, 0)) != 0))
+        return r;
     gpm_cli_apply(&co);
 
     gpm_model_t *m = NULL, *cm = NULL;

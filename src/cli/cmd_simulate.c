@@ -76,6 +76,9 @@ int gpm_cmd_simulate(int argc, char **argv)
     }
     if (argc - optind != 1) return gpm_cli_usage(CMD, "expected one MODEL");
     if (!out) return gpm_cli_usage(CMD, "an output file is required (-o OUT.bvh)");
+    if ((rc = gpm_cli_check_out_file(CMD, "-o", out, 0)) != 0 ||
+        (latent_out && (rc = gpm_cli_check_out_file(CMD, "--latent", latent_out, 0)) != 0))
+        return rc;
     gpm_model_t *m = NULL;
     if ((rc = gpm_model_load(argv[optind], &m)) < 0) return gpm_cli_fail_data(CMD, rc);
     if (so.use_latent && so.use_latent != m->X.cols) {

@@ -72,6 +72,7 @@ int gpm_cmd_synth(int argc, char **argv)
     if (optind < argc) return gpm_cli_usage("synth", "unexpected argument '%s'", argv[optind]);
     if (!co.out) return gpm_cli_usage("synth", "an output file is required (-o OUT.bvh)");
     if (gpm_synth_opts_check(&so) < 0) return gpm_cli_usage("synth", "%s", gpm_last_error());
+    if ((rc = gpm_cli_check_out_file("synth", "-o", co.out, 0)) != 0) return rc;
     if ((rc = gpm_synth_clip(&so, &clip)) < 0) return gpm_cli_fail("synth", rc);
     rc = gpm_bvh_save(co.out, clip, NULL);
     gpm_clip_destroy(clip);

@@ -125,3 +125,18 @@ printf 'extra\n' >>"$F/i2.tsv"
 "$G" diff --tol 1e-6 --max 2 "$F/i1.tsv" "$F/i2.tsv" >"$T/out.txt" 2>&1
 [ "$(grep -c '^line ' "$T/out.txt")" -eq 2 ] && grep -q "the first 2 differences (--max 2)" "$T/out.txt" && ok || bad "#6 text diff --max 2: $(cat "$T/out.txt")"
 expect 0 "" "$G" diff "$F/i1.tsv" "$F/clips/index.tsv"
+
+echo "newuser #3: an output folder that cannot be written is refused up front (exit 2, naming the path)"
+# each before any work: the input does not even exist (or is not read), so a late check would
+# report the input instead
+echo x >"$F/afile"
+expect 2 "OUT .*nofolder/x.bvh: cannot write into the folder" "$G" convert "$F/missing.bvh" "$F/nofolder/x.bvh"
+expect 2 "-o .*afile/x.bvh: cannot write into the folder" "$G" synth --action walk --seconds 600 -o "$F/afile/x.bvh"
+expect 2 "-o .*nofolder/x.bvh: cannot write into the folder" "$G" simulate "$F/missing.xml" -o "$F/nofolder/x.bvh"
+expect 2 "--latent .*nofolder/x.txt: cannot write into the folder" "$G" simulate "$F/missing.xml" -o "$F/x.bvh" --latent "$F/nofolder/x.txt"
+expect 2 "--latent .*nofolder/l.svg: cannot write into the folder" "$G" plot "$F/missing.xml" --latent "$F/nofolder/l.svg"
+expect 2 "--strip .*nofolder/s.svg: cannot write into the folder" "$G" plot "$F/missing.xml" --latent "$F/l.svg" --strip "$F/nofolder/s.svg"
+absent "$F/l.svg" "plot refused"
+absent "$F/x.bvh" "simulate refused"
+# and a writable folder still works
+expect 0 "" "$G" convert "$F/walk.bvh" "$F/conv.bvh"
