@@ -133,10 +133,8 @@ static int expect_open(gpm_scan_t *sc, int brace, const char *kw, const char *na
 
 static int parse_channel(const char *t, size_t n, gpm_chan_t *c)
 {
-    static const char *names[6] = {"Xposition", "Yposition", "Zposition",
-                                   "Xrotation", "Yrotation", "Zrotation"};
-    for (int k = 0; k < 6; k++)
-        if (gpm_tok_eq_nocase(t, n, names[k])) {
+    for (int k = GPM_CH_XPOS; k <= GPM_CH_ZROT; k++)
+        if (gpm_tok_eq_nocase(t, n, gpm_chan_name((gpm_chan_t)k))) {
             *c = (gpm_chan_t)k;
             return 0;
         }

@@ -29,8 +29,6 @@ static const char *stage_names[GPM_STAGE_COUNT] = {
     "fit", "endpoints", "constrained", "interpolated", "projected", "graph", "pruned", "refit"};
 
 /* Indexed by gpm_chan_t; BVH spellings so a reader recognises them. */
-static const char *chan_names[GPM_MAX_CHAN] = {
-    "Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation", "length"};
 
 static const char *source_names[3] = {"bvh", "asf", "matrix"};
 
@@ -441,7 +439,7 @@ static int put_skeleton(gpm_str_t *o, const gpm_skeleton_t *s)
         snprintf(what, sizeof what, "joints[%d].axis", j);
         PUT(put_fixed(o, 3, "axis", J->axis, 9, what));
         PUT(gpm_str_puts(o, "      <channels>"));
-        for (int c = 0; c < J->nchan; c++) PUT(gpm_str_printf(o, c ? " %s" : "%s", chan_names[J->chan[c]]));
+        for (int c = 0; c < J->nchan; c++) PUT(gpm_str_printf(o, c ? " %s" : "%s", gpm_chan_name(J->chan[c])));
         PUT(gpm_str_puts(o, "</channels>\n"));
         int finite = 0;
         for (int c = 0; c < J->nchan; c++)
@@ -959,7 +957,7 @@ static int read_joint(const ld_t *ld, xmlNode *n, gpm_skeleton_t *s, int index)
     rc = 0;
     while (rc == 0 && next_tok(&p, &tok, &l)) {
         int k;
-        for (k = 0; k < GPM_MAX_CHAN && !gpm_tok_eq(tok, l, chan_names[k]); k++) {}
+        for (k = 0; k < GPM_MAX_CHAN && !gpm_tok_eq(tok, l, gpm_chan_name((gpm_chan_t)k)); k++) {}
         if (k == GPM_MAX_CHAN || J->nchan == GPM_MAX_CHAN) {
             char q[40];
             rc = lerr(ld, c, "joint %d: expected a channel name, found %s", j, gpm_tok_quote(tok, l, q, sizeof q));
@@ -1515,7 +1513,7 @@ static int diff_skel(dctx_t *d, const gpm_skeleton_t *a, const gpm_skeleton_t *b
         DIFF(dint(d, JN("nchan"), A->nchan, B->nchan));
         for (int c = 0; c < MIN2(A->nchan, B->nchan); c++) {
             snprintf(nm, sizeof nm, "skeleton.joints[%d].chan[%d]", j, c);
-            if (A->chan[c] != B->chan[c]) DIFF(dsay(d, "%s: %s vs %s", nm, chan_names[A->chan[c]], chan_names[B->chan[c]]));
+            if (A->chan[c] != B->chan[c]) DIFF(dsay(d, "%s: %s vs %s", nm, gpm_chan_name(A->chan[c]), gpm_chan_name(B->chan[c])));
         }
         DIFF(dvec(d, JN("offset"), A->offset, B->offset, 3));
         DIFF(dvec(d, JN("axis"), A->axis, B->axis, 9));

@@ -347,10 +347,11 @@ void gpm_clip_destroy(gpm_clip_t *c)
     free(c);
 }
 
-static const char *chan_name(gpm_chan_t c)
+const char *gpm_chan_name(gpm_chan_t c)
 {
-    static const char *names[] = {"Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation", "length"};
-    return (unsigned)c < sizeof names / sizeof names[0] ? names[c] : "?";
+    static const char *const names[GPM_MAX_CHAN] = {"Xposition", "Yposition", "Zposition", "Xrotation",
+                                                    "Yrotation", "Zrotation", "length"};
+    return (unsigned)c < GPM_MAX_CHAN ? names[c] : "?";
 }
 
 int gpm_skeleton_compare(const gpm_skeleton_t *a, const gpm_skeleton_t *b, double tol, char *msg,
@@ -368,7 +369,7 @@ int gpm_skeleton_compare(const gpm_skeleton_t *a, const gpm_skeleton_t *b, doubl
         if (x->nchan != y->nchan) DIFF("joint '%s' has %d channels vs %d", x->name, x->nchan, y->nchan);
         for (int c = 0; c < x->nchan; c++)
             if (x->chan[c] != y->chan[c])
-                DIFF("joint '%s' channel %d is %s vs %s", x->name, c + 1, chan_name(x->chan[c]), chan_name(y->chan[c]));
+                DIFF("joint '%s' channel %d is %s vs %s", x->name, c + 1, gpm_chan_name(x->chan[c]), gpm_chan_name(y->chan[c]));
         if (x->euler != y->euler) DIFF("joint '%s' composes its rotations differently (BVH vs ASF)", x->name);
         for (int k = 0; k < 3; k++)
             if (fabs(x->offset[k] - y->offset[k]) > tol)

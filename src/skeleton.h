@@ -19,6 +19,8 @@ typedef enum {
 } gpm_chan_t;
 
 #define GPM_MAX_CHAN 7
+/* The channel's BVH name (and the model file's): "Xposition" .. "Zrotation", "length"; "?" out of range. */
+const char *gpm_chan_name(gpm_chan_t c);
 
 enum { GPM_SRC_BVH = 0, GPM_SRC_ASF = 1, GPM_SRC_MATRIX = 2 };
 
