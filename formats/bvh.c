@@ -713,6 +713,9 @@ typedef struct {
     const int (*order)[3];
     const double *off; /* 3 per joint, scaled */
     int *seq, nseq;    /* joints with channels in written order */
+    const int *hint;   /* 1: frame 1 starts from the file's own angles (same order) */
+    double *ang;       /* 3 per joint: the previous frame's written angles, for continuity */
+    double scale;
 } wctx_t;
 
 static int put_num(gpm_str_t *o, double x)
@@ -808,10 +811,110 @@ static int own_order(const gpm_joint_t *j, int order[3])
     return 0;
 }
 
+/* One joint's written rotation angles for a frame, continuous with the previous frame's. */
+static void frame_angles(wctx_t *w, int j, int f, const double *row, double a3[3])
+{
+    const gpm_joint_t *jj = &w->s->joints[j];
+    double L[9], prev[3];
+    const double *pp = NULL;
+    gpm_joint_local_rotation(jj, row, L);
+    if (f > 0) {
+        pp = w->ang + 3 * j;
+    } else if (w->hint[j]) {
+        /* frame 1: stay near the file's own angles, so a re-written BVH keeps them */
+        for (int k = 0; k < jj->nchan; k++)
+            if (jj->chan[k] >= GPM_CH_XROT && jj->chan[k] <= GPM_CH_ZROT)
+                for (int i = 0; i < 3; i++)
+                    if (w->order[j][i] == (int)(jj->chan[k] - GPM_CH_XROT)) prev[i] = row[jj->chan0 + k];
+        pp = prev;
+        for (int i = 0; i < 3; i++)
+            if (!(fabs(prev[i]) < 1e6)) pp = NULL; /* absurd angles: start from (-pi, pi] */
+    }
+    gpm_mat_to_euler_near(L, w->order[j], GPM_EULER_BVH, pp, a3);
+    memcpy(w->ang + 3 * j, a3, 3 * sizeof *a3);
+}
+
+static int write_frame(wctx_t *w, int f, const double *row)
+{
+    const gpm_skeleton_t *s = w->s;
+    int rc, first = 1;
+    for (int k = 0; k < s->nchan; k++)
+        if (!isfinite(row[k]))
+            return gpm_error(GPM_EDATA, "BVH writer: frame %d channel %d is not a finite number", f + 1, k + 1);
+    for (int q = 0; q < w->nseq; q++) {
+        int j = w->seq[q];
+        double v[6];
+        int nv = 0;
+        if (w->wpos[j]) {
+            gpm_joint_local_translation(s, j, row, v);
+            for (int a = 0; a < 3; a++) v[a] *= w->scale;
+            nv = 3;
+        }
+        if (w->wrot[j]) {
+            frame_angles(w, j, f, row, v + nv);
+            for (int a = 0; a < 3; a++) v[nv + a] *= GPM_RAD2DEG;
+            nv += 3;
+        }
+        for (int a = 0; a < nv; a++) {
+            if (!first && (rc = gpm_str_putc(w->o, ' ')) < 0) return rc;
+            if ((rc = put_num(w->o, v[a])) < 0) return rc;
+            first = 0;
+        }
+    }
+    return gpm_str_putc(w->o, '\n');
+}
+
+/* Which channels each joint gets in the file, its rotation order and its fixed offset. */
+static int plan_joints(const gpm_clip_t *clip, const gpm_bvh_write_opts_t *opts, const int *forced, int *child,
+                       int *sib, unsigned char *wpos, unsigned char *wrot, int (*order)[3], int *hint, double scale,
+                       double *off)
+{
+    const gpm_skeleton_t *s = clip->skel;
+    int nj = s->njoints, has_len_any = 0;
+    for (int j = 0; j < nj; j++) child[j] = sib[j] = -1;
+    for (int j = nj - 1; j >= 0; j--) {
+        int p = s->joints[j].parent;
+        if (p >= j || p < -1)
+            return gpm_error(GPM_EUSAGE, "BVH writer: joint %d has parent %d (parents must come first)", j, p);
+        if (p >= 0) {
+            sib[j] = child[p];
+            child[p] = j;
+        }
+    }
+    for (int j = 0; j < nj; j++) {
+        const gpm_joint_t *jj = &s->joints[j];
+        int own[3];
+        for (int k = 0; k < jj->nchan; k++) {
+            gpm_chan_t ch = jj->chan[k];
+            if (ch <= GPM_CH_ZPOS) wpos[j] = 1;
+            else if (ch <= GPM_CH_ZROT) wrot[j] = 1;
+            else has_len_any = 1;
+        }
+        if (j == 0) wpos[j] = 1;
+        if (jj->end_site && child[j] < 0 && jj->parent >= 0) wpos[j] = wrot[j] = 0;
+        if (opts->order) {
+            memcpy(order[j], forced, 3 * sizeof *forced);
+        } else if (!(s->source == GPM_SRC_BVH && jj->euler == GPM_EULER_BVH && own_order(jj, order[j]) == 0)) {
+            order[j][0] = 2, order[j][1] = 0, order[j][2] = 1;
+        }
+        hint[j] = jj->euler == GPM_EULER_BVH && own_order(jj, own) == 0 && memcmp(own, order[j], sizeof own) == 0;
+    }
+    if (has_len_any)
+        gpm_log(GPM_LOG_WARN, "BVH cannot express bone-length channels: the first frame's lengths are folded into the offsets");
+    /* With length channels anywhere, a fixed offset is the first frame's translation. */
+    for (int j = 0; j < nj; j++) {
+        double t[3];
+        if (has_len_any && !wpos[j] && clip->nframes > 0) gpm_joint_local_translation(s, j, clip->data, t);
+        else memcpy(t, s->joints[j].offset, sizeof t);
+        for (int a = 0; a < 3; a++) off[3 * j + a] = t[a] * scale;
+    }
+    return 0;
+}
+
 int gpm_bvh_write(const gpm_clip_t *clip, const gpm_bvh_write_opts_t *opts, gpm_str_t *out)
 {
     gpm_bvh_write_opts_t def;
-    int forced[3], rc = 0, warned_len = 0;
+    int forced[3], rc = 0;
     if (!opts) {
         gpm_bvh_write_opts_init(&def);
         opts = &def;
@@ -837,52 +940,11 @@ int gpm_bvh_write(const gpm_clip_t *clip, const gpm_bvh_write_opts_t *opts, gpm_
         rc = GPM_ENOMEM;
         goto out;
     }
-    for (int j = 0; j < nj; j++) child[j] = sib[j] = -1;
-    for (int j = nj - 1; j >= 0; j--) {
-        int p = s->joints[j].parent;
-        if (p >= j || p < -1) {
-            rc = gpm_error(GPM_EUSAGE, "BVH writer: joint %d has parent %d (parents must come first)", j, p);
-            goto out;
-        }
-        if (p >= 0) {
-            sib[j] = child[p];
-            child[p] = j;
-        }
-    }
-    for (int j = 0; j < nj; j++) {
-        const gpm_joint_t *jj = &s->joints[j];
-        int has_len = 0;
-        for (int k = 0; k < jj->nchan; k++) {
-            gpm_chan_t ch = jj->chan[k];
-            if (ch <= GPM_CH_ZPOS) wpos[j] = 1;
-            else if (ch <= GPM_CH_ZROT) wrot[j] = 1;
-            else has_len = 1;
-        }
-        if (j == 0) wpos[j] = 1;
-        if (jj->end_site && child[j] < 0 && jj->parent >= 0) wpos[j] = wrot[j] = 0;
-        if (opts->order) {
-            memcpy(order[j], forced, sizeof forced);
-        } else if (!(s->source == GPM_SRC_BVH && jj->euler == GPM_EULER_BVH && own_order(jj, order[j]) == 0)) {
-            order[j][0] = 2, order[j][1] = 0, order[j][2] = 1;
-        }
-        {
-            int own[3];
-            hint[j] = jj->euler == GPM_EULER_BVH && own_order(jj, own) == 0 && memcmp(own, order[j], sizeof own) == 0;
-        }
-        if (has_len && !warned_len) {
-            gpm_log(GPM_LOG_WARN, "BVH cannot express bone-length channels: the first frame's lengths are folded into the offsets");
-            warned_len = 1;
-        }
-    }
-    /* With length channels anywhere, a fixed offset is the first frame's translation. */
-    for (int j = 0; j < nj; j++) {
-        double t[3];
-        if (warned_len && !wpos[j] && clip->nframes > 0) gpm_joint_local_translation(s, j, clip->data, t);
-        else memcpy(t, s->joints[j].offset, sizeof t);
-        for (int a = 0; a < 3; a++) off[3 * j + a] = t[a] * scale;
-    }
+    if ((rc = plan_joints(clip, opts, opts->order ? forced : NULL, child, sib, wpos, wrot, order, hint, scale,
+                          off)) < 0)
+        goto out;
 
-    wctx_t w = {out, s, child, sib, wpos, wrot, (const int (*)[3])order, off, seq, 0};
+    wctx_t w = {out, s, child, sib, wpos, wrot, (const int (*)[3])order, off, seq, 0, hint, ang, scale};
     if ((rc = gpm_str_puts(out, "HIERARCHY\n")) < 0) goto out;
     for (int j = 0; j < nj; j++)
         if (s->joints[j].parent < 0 && (rc = write_joint(&w, j, 0)) < 0) goto out;
@@ -890,54 +952,8 @@ int gpm_bvh_write(const gpm_clip_t *clip, const gpm_bvh_write_opts_t *opts, gpm_
     /* every digit that reads back: with 8 decimals 1/30 s reads as 30.0000003 fps, which Blender
      * keeps as a frame rate base of 0.99999994 instead of 1 */
     if ((rc = gpm_str_putd(out, clip->frame_time)) == 0) rc = gpm_str_putc(out, '\n');
-    if (rc < 0) goto out;
-    for (int f = 0; f < clip->nframes; f++) {
-        const double *row = clip->data + (size_t)f * (size_t)s->nchan;
-        int first = 1;
-        for (int k = 0; k < s->nchan; k++)
-            if (!isfinite(row[k])) {
-                rc = gpm_error(GPM_EDATA, "BVH writer: frame %d channel %d is not a finite number", f + 1, k + 1);
-                goto out;
-            }
-        for (int q = 0; q < w.nseq; q++) {
-            int j = seq[q];
-            const gpm_joint_t *jj = &s->joints[j];
-            if (wpos[j]) {
-                double t[3];
-                gpm_joint_local_translation(s, j, row, t);
-                for (int a = 0; a < 3; a++) {
-                    if (!first && (rc = gpm_str_putc(out, ' ')) < 0) goto out;
-                    if ((rc = put_num(out, t[a] * scale)) < 0) goto out;
-                    first = 0;
-                }
-            }
-            if (wrot[j]) {
-                double L[9], a3[3], prev[3];
-                const double *pp = NULL;
-                gpm_joint_local_rotation(jj, row, L);
-                if (f > 0) {
-                    pp = ang + 3 * j;
-                } else if (hint[j]) {
-                    /* frame 1: stay near the file's own angles, so a re-written BVH keeps them */
-                    for (int k = 0; k < jj->nchan; k++)
-                        if (jj->chan[k] >= GPM_CH_XROT && jj->chan[k] <= GPM_CH_ZROT)
-                            for (int i = 0; i < 3; i++)
-                                if (order[j][i] == (int)(jj->chan[k] - GPM_CH_XROT)) prev[i] = row[jj->chan0 + k];
-                    pp = prev;
-                    for (int i = 0; i < 3; i++)
-                        if (!(fabs(prev[i]) < 1e6)) pp = NULL; /* absurd angles: start from (-pi, pi] */
-                }
-                gpm_mat_to_euler_near(L, order[j], GPM_EULER_BVH, pp, a3);
-                memcpy(ang + 3 * j, a3, sizeof a3);
-                for (int a = 0; a < 3; a++) {
-                    if (!first && (rc = gpm_str_putc(out, ' ')) < 0) goto out;
-                    if ((rc = put_num(out, a3[a] * GPM_RAD2DEG)) < 0) goto out;
-                    first = 0;
-                }
-            }
-        }
-        if ((rc = gpm_str_putc(out, '\n')) < 0) goto out;
-    }
+    for (int f = 0; rc >= 0 && f < clip->nframes; f++)
+        rc = write_frame(&w, f, clip->data + (size_t)f * (size_t)s->nchan);
 out:
     free(child);
     free(sib);
