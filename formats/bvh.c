@@ -182,6 +182,44 @@ static int add_joint(gpm_scan_t *sc, gpm_skeleton_t *s, const char *name, int pa
     return j;
 }
 
+static int parse_offset(gpm_scan_t *sc, open_t *o, gpm_joint_t *jj)
+{
+    double v[3];
+    int rc;
+    if (o->seen_offset) return gpm_scan_error(sc, "expected one OFFSET per joint, found a second");
+    for (int k = 0; k < 3; k++)
+        if ((rc = gpm_scan_double(sc, &v[k], "3 OFFSET values")) < 0) return rc;
+    if ((rc = end_of_line(sc, "the 3 OFFSET values")) < 0) return rc;
+    memcpy(jj->offset, v, sizeof v);
+    o->seen_offset = 1;
+    return 0;
+}
+
+static int parse_channels(gpm_scan_t *sc, open_t *o, gpm_joint_t *jj)
+{
+    const char *t;
+    size_t n;
+    char q[48];
+    long nc;
+    int rc;
+    if (jj->end_site) return gpm_scan_error(sc, "expected OFFSET or '}' in End Site, found CHANNELS");
+    if (o->seen_chan) return gpm_scan_error(sc, "expected one CHANNELS per joint, found a second");
+    if ((rc = gpm_scan_long(sc, &nc, 0, 6, "a channel count")) < 0) return rc;
+    for (long k = 0; k < nc; k++) {
+        gpm_chan_t c;
+        if (!gpm_scan_token(sc, &t, &n)) return gpm_scan_error(sc, "expected %ld channel names, found %ld", nc, k);
+        if (parse_channel(t, n, &c) < 0)
+            return gpm_scan_error(sc, "expected a channel name (Xposition .. Zrotation), found %s", quote(t, n, q));
+        for (long i = 0; i < k; i++)
+            if (jj->chan[i] == c) return gpm_scan_error(sc, "expected distinct channels, found %s twice", quote(t, n, q));
+        jj->chan[k] = c;
+    }
+    jj->nchan = (int)nc;
+    if ((rc = end_of_line(sc, "the channel names")) < 0) return rc;
+    o->seen_chan = 1;
+    return 0;
+}
+
 static int parse_hierarchy(gpm_scan_t *sc, gpm_skeleton_t *s)
 {
     const char *t;
@@ -232,39 +270,9 @@ static int parse_hierarchy(gpm_scan_t *sc, gpm_skeleton_t *s)
         int cur = o->j;
         int is_end = s->joints[cur].end_site;
         if (gpm_tok_eq_nocase(t, n, "OFFSET")) {
-            double v[3];
-            if (o->seen_offset) { rc = gpm_scan_error(sc, "expected one OFFSET per joint, found a second"); goto out; }
-            for (int k = 0; k < 3; k++)
-                if ((rc = gpm_scan_double(sc, &v[k], "3 OFFSET values")) < 0) goto out;
-            if ((rc = end_of_line(sc, "the 3 OFFSET values")) < 0) goto out;
-            memcpy(s->joints[cur].offset, v, sizeof v);
-            o->seen_offset = 1;
+            if ((rc = parse_offset(sc, o, &s->joints[cur])) < 0) goto out;
         } else if (gpm_tok_eq_nocase(t, n, "CHANNELS")) {
-            long nc;
-            gpm_joint_t *jj = &s->joints[cur];
-            if (is_end) { rc = gpm_scan_error(sc, "expected OFFSET or '}' in End Site, found CHANNELS"); goto out; }
-            if (o->seen_chan) { rc = gpm_scan_error(sc, "expected one CHANNELS per joint, found a second"); goto out; }
-            if ((rc = gpm_scan_long(sc, &nc, 0, 6, "a channel count")) < 0) goto out;
-            for (long k = 0; k < nc; k++) {
-                gpm_chan_t c;
-                if (!gpm_scan_token(sc, &t, &n)) {
-                    rc = gpm_scan_error(sc, "expected %ld channel names, found %ld", nc, k);
-                    goto out;
-                }
-                if (parse_channel(t, n, &c) < 0) {
-                    rc = gpm_scan_error(sc, "expected a channel name (Xposition .. Zrotation), found %s", quote(t, n, q));
-                    goto out;
-                }
-                for (long i = 0; i < k; i++)
-                    if (jj->chan[i] == c) {
-                        rc = gpm_scan_error(sc, "expected distinct channels, found %s twice", quote(t, n, q));
-                        goto out;
-                    }
-                jj->chan[k] = c;
-            }
-            jj->nchan = (int)nc;
-            if ((rc = end_of_line(sc, "the channel names")) < 0) goto out;
-            o->seen_chan = 1;
+            if ((rc = parse_channels(sc, o, &s->joints[cur])) < 0) goto out;
         } else if (gpm_tok_eq_nocase(t, n, "JOINT") || gpm_tok_eq_nocase(t, n, "End")) {
             int end = !gpm_tok_eq_nocase(t, n, "JOINT"), j;
             if (is_end) {
