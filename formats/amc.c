@@ -81,6 +81,56 @@ static int bone_line(gpm_scan_t *sc, const gpm_skeleton_t *s, int j, int deg, do
     return 0;
 }
 
+/* ":DEGREES", ":RADIANS" and ":FULLY-SPECIFIED" mean something; any other header is noted and skipped. */
+static void header_line(gpm_scan_t *sc, int *deg)
+{
+    const char *tok;
+    size_t tlen;
+    char q[48];
+    gpm_scan_token(sc, &tok, &tlen);
+    if (gpm_tok_eq_nocase(tok, tlen, ":DEGREES")) *deg = 1;
+    else if (gpm_tok_eq_nocase(tok, tlen, ":RADIANS")) *deg = 0;
+    else if (!gpm_tok_eq_nocase(tok, tlen, ":FULLY-SPECIFIED"))
+        gpm_log(GPM_LOG_WARN, "%s:%ld: ignoring AMC header %s", sc->path, sc->line,
+                gpm_tok_quote(tok, tlen, q, sizeof q));
+    gpm_scan_skip_line(sc);
+}
+
+/* Room for more kept frames, up to the GPM_AMC_MAX_VALUES cap. */
+static int grow_rows(gpm_scan_t *sc, double **data, size_t *cap, size_t rowsz, size_t nch)
+{
+    size_t maxrows = GPM_AMC_MAX_VALUES / rowsz, nc = *cap ? *cap * 2 : 256;
+    if (nc > maxrows) nc = maxrows;
+    if (*cap >= nc) return gpm_scan_error(sc, "more than %zu frames of %zu channels (cap)", maxrows, nch);
+    double *nd = gpm_realloc(*data, nc, rowsz * sizeof *nd);
+    if (!nd) return GPM_ENOMEM;
+    *data = nd;
+    *cap = nc;
+    return 0;
+}
+
+static int make_clip(const char *path, const gpm_skeleton_t *skel, const double *data, size_t kept, double fps,
+                     gpm_clip_t **out)
+{
+    size_t nch = (size_t)skel->nchan;
+    gpm_skeleton_t *copy = gpm_skeleton_dup(skel);
+    if (!copy) return GPM_ENOMEM;
+    gpm_clip_t *c = gpm_clip_init(copy, (int)kept, 1.0 / fps);
+    if (!c) return GPM_ENOMEM;
+    if (nch) {
+        if (!c->data) {
+            c->data = gpm_malloc(kept, nch * sizeof *c->data);
+            if (!c->data) { gpm_clip_destroy(c); return GPM_ENOMEM; }
+        }
+        memcpy(c->data, data, kept * nch * sizeof *data);
+    }
+    free(c->source);
+    c->source = gpm_strdup(path);
+    if (!c->source) { gpm_clip_destroy(c); return GPM_ENOMEM; }
+    *out = c;
+    return 0;
+}
+
 int gpm_amc_parse(const char *path, const char *buf, size_t len, const gpm_skeleton_t *skel,
                   const gpm_amc_read_opts_t *opts, gpm_clip_t **out)
 {
@@ -125,13 +175,7 @@ int gpm_amc_parse(const char *path, const char *buf, size_t len, const gpm_skele
                                     gpm_tok_quote(tok, tlen, q, sizeof q));
                 goto done;
             }
-            gpm_scan_token(sc, &tok, &tlen);
-            if (gpm_tok_eq_nocase(tok, tlen, ":DEGREES")) deg = 1;
-            else if (gpm_tok_eq_nocase(tok, tlen, ":RADIANS")) deg = 0;
-            else if (!gpm_tok_eq_nocase(tok, tlen, ":FULLY-SPECIFIED"))
-                gpm_log(GPM_LOG_WARN, "%s:%ld: ignoring AMC header %s", path, sc->line,
-                        gpm_tok_quote(tok, tlen, q, sizeof q));
-            gpm_scan_skip_line(sc);
+            header_line(sc, &deg);
             continue;
         }
         gpm_scan_token(sc, &tok, &tlen);
@@ -143,19 +187,7 @@ int gpm_amc_parse(const char *path, const char *buf, size_t len, const gpm_skele
             prev_no = no;
             nframes++;
             if (nframes >= opts->first && (opts->last == 0 || nframes <= opts->last)) {
-                if (kept == cap) {
-                    size_t maxrows = GPM_AMC_MAX_VALUES / rowsz;
-                    size_t nc = cap ? cap * 2 : 256;
-                    if (nc > maxrows) nc = maxrows;
-                    if (kept >= nc) {
-                        rc = gpm_scan_error(sc, "more than %zu frames of %zu channels (cap)", maxrows, nch);
-                        goto done;
-                    }
-                    double *nd = gpm_realloc(data, nc, rowsz * sizeof *nd);
-                    if (!nd) { rc = GPM_ENOMEM; goto done; }
-                    data = nd;
-                    cap = nc;
-                }
+                if (kept == cap && (rc = grow_rows(sc, &data, &cap, rowsz, nch)) < 0) goto done;
                 row = data + kept * rowsz;
                 kept++;
             } else {
@@ -201,21 +233,7 @@ int gpm_amc_parse(const char *path, const char *buf, size_t len, const gpm_skele
     }
     if (kept > (size_t)0x7fffffff) { rc = gpm_error(GPM_ENOMEM, "%s: too many frames", path); goto done; }
 
-    gpm_skeleton_t *copy = gpm_skeleton_dup(skel);
-    if (!copy) { rc = GPM_ENOMEM; goto done; }
-    gpm_clip_t *c = gpm_clip_init(copy, (int)kept, 1.0 / opts->input_fps);
-    if (!c) { rc = GPM_ENOMEM; goto done; }
-    if (nch) {
-        if (!c->data) {
-            c->data = gpm_malloc(kept, nch * sizeof *c->data);
-            if (!c->data) { gpm_clip_destroy(c); rc = GPM_ENOMEM; goto done; }
-        }
-        memcpy(c->data, data, kept * nch * sizeof *data);
-    }
-    free(c->source);
-    c->source = gpm_strdup(path);
-    if (!c->source) { gpm_clip_destroy(c); rc = GPM_ENOMEM; goto done; }
-    *out = c;
+    rc = make_clip(path, skel, data, kept, opts->input_fps, out);
 done:
     free(data);
     free(scratch);
