@@ -39,11 +39,11 @@ $(OUT)/strip.svg: $(GPMGM_MODEL)
 	$(gpmgm_q)$(GPMGM) plot $< --strip $@ --path 1
 
 # Authoring: a clip composed from an action script (its timing report .tsv is written last: the
-# target), then the page showing every transition and the composed clip moving. jog / walk / jog:
-# on these clips every walk -> jog transition enters the jog after the last jog -> walk leaves it
-# (and after the jog's loop), so walk / jog / walk cannot be played (compose refuses it, naming
-# step 3).
-COMPOSE_SCRIPT ?= jog 2s, walk 3s, jog
+# target), then the page showing every transition and the composed clip moving. jog / walk, the
+# walk played on through its loop: on these clips the walk -> jog transition leaves the walk where
+# its loop enters it and enters the jog after jog -> walk and the jog's loop leave it, so no third
+# step can follow (compose refuses walk / jog / walk and jog / walk / jog, naming step 3).
+COMPOSE_SCRIPT ?= jog 2s, walk 4s
 author: $(OUT)/report.html
 $(OUT)/composed.tsv: $(GPMGM_MODEL)
 	$(gpmgm_q)$(GPMGM) compose $< --script "$(COMPOSE_SCRIPT)" -o $(OUT)/composed.bvh

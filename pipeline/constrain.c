@@ -66,35 +66,6 @@ int gpm_constrain_pairs(const gpm_model_t *m, int (**pairs)[2], int *npairs)
     return 0;
 }
 
-/* Residuals of a GP (kernel k with white noise of precision beta, inputs X n x q, centred targets
- * T n x d) at its training rows, from A = K^-1 T: in-sample, |T_i - E[f(x_i)]|^2 = |A_i|^2 / beta^2
- * (T - (K - I/beta) A = A / beta), the model's own reconstruction, into fit; and held out,
- * |T_i - mean_{-i}(x_i)|^2 = |A_i|^2 / (K^-1)_ii^2 (Rasmussen & Williams eq. 5.12), into loo. */
-static int residuals_sq(const gpm_kernel_t *k, double beta, const gpm_mat_t *X, const gpm_mat_t *T, double *fit,
-                        double *loo)
-{
-    int n = X->rows, q = X->cols, d = T->cols, rc;
-    double logdet;
-    double *K = gpm_malloc((size_t)n * (size_t)n, sizeof(double));
-    double *A = gpm_malloc((size_t)n * (size_t)d, sizeof(double));
-    if (!K || !A) { free(K); free(A); return GPM_ENOMEM; }
-    if ((rc = gpm_kernel_chol(k, X->data, X->ld, n, q, K, n, 0, &logdet, NULL)) < 0) goto done;
-    if (LAPACKE_dpotri(LAPACK_COL_MAJOR, 'L', n, K, n) != 0) { rc = gpm_error(GPM_ENUM, "LOO: kernel inverse failed"); goto done; }
-    for (int j = 0; j < n; j++)
-        for (int i = 0; i < j; i++) K[(size_t)j * (size_t)n + (size_t)i] = K[(size_t)i * (size_t)n + (size_t)j];
-    cblas_dgemm(CblasColMajor, CblasNoTrans, CblasNoTrans, n, d, n, 1.0, K, n, T->data, T->ld, 0.0, A, n);
-    for (int i = 0; i < n; i++) {
-        double kii = K[(size_t)i * (size_t)n + (size_t)i], e = 0;
-        for (int c = 0; c < d; c++) e += A[(size_t)c * (size_t)n + (size_t)i] * A[(size_t)c * (size_t)n + (size_t)i];
-        fit[i] = e / (beta * beta);
-        loo[i] = e / (kii * kii);
-    }
-done:
-    free(K);
-    free(A);
-    return rc;
-}
-
 int gpm_constrain_figures(const gpm_model_t *m, int npairs, const int (*pairs)[2], gpm_constrain_figures_t *out)
 {
     int q = m->X.cols, D = m->Y.cols, N = m->X.rows, rc = 0, np = 0;
@@ -112,7 +83,7 @@ int gpm_constrain_figures(const gpm_model_t *m, int npairs, const int (*pairs)[2
     for (int c = 0; c < D; c++)
         for (int i = 0; i < N; i++) GPM_AT(&Yc, i, c) -= mean[c];
     gpm_kernel_t ko = {GPM_KERNEL_RBF, {m->theta[0], m->theta[1], m->theta[2], 0}};
-    if ((rc = residuals_sq(&ko, m->theta[2], &m->X, &Yc, fo, ro)) < 0) goto done;
+    if ((rc = gpm_gp_residuals_sq(&ko, m->theta[2], &m->X, &Yc, fo, ro)) < 0) goto done;
     if ((rc = gpm_model_dynamics_pairs(m, &pin, &pout, &np)) < 0) goto done;
     if ((rc = gpm_mat_init(&Xin, np, q)) < 0 || (rc = gpm_mat_init(&Xout, np, q)) < 0) goto done;
     for (int c = 0; c < q; c++)
@@ -121,7 +92,7 @@ int gpm_constrain_figures(const gpm_model_t *m, int npairs, const int (*pairs)[2
             GPM_AT(&Xout, i, c) = GPM_AT(&m->X, pout[i], c);
         }
     gpm_kernel_t kd = {GPM_KERNEL_LIN_RBF, {m->thetad[0], m->thetad[1], m->thetad[2], m->thetad[3]}};
-    if ((rc = residuals_sq(&kd, m->thetad[3], &Xin, &Xout, fd, rd)) < 0) goto done;
+    if ((rc = gpm_gp_residuals_sq(&kd, m->thetad[3], &Xin, &Xout, fd, rd)) < 0) goto done;
     /* the figures hold 16 actions: any beyond share the last slot */
     if (!(sact = gpm_malloc((size_t)m->nseq + 1, sizeof(int)))) { rc = GPM_ENOMEM; goto done; }
     if ((rc = gpm_model_seq_actions(m, sact)) < 0) goto done;

@@ -82,6 +82,8 @@ int gpm_stage_fit_clips(const gpm_clip_t *const *clips, const char *const *actio
     go.balanced = o->balanced;
     go.objective = o->objective;
     go.seed = o->seed;
+    go.holdout_every = o->holdout_every;
+    go.holdout_patience = o->holdout_patience;
     go.verbosity = gpm_log_get_level() >= GPM_LOG_INFO ? 1 : 0;
     int approx = gpm_pipeline_approx(o, N), nind = o->inducing < N ? o->inducing : N;
     if ((rc = gpm_gpdm_init_approx(&g, &Y, nclips, starts, go.q, approx, approx ? nind : 0)) < 0) goto fail;
@@ -92,6 +94,9 @@ int gpm_stage_fit_clips(const gpm_clip_t *const *clips, const char *const *actio
     if (approx) gpm_log(GPM_LOG_INFO, "[gpmgm fit] %d inducing points for f_O, %d for f_D", g.nind, g.nindd);
     gpm_gpdm_fit_t res;
     go.restart_every = o->checkpoint_every;
+    if (o->holdout_every > 0 && (approx || o->checkpoint_every > 0))
+        gpm_log(GPM_LOG_INFO, "[gpmgm fit] no held-out stop (%s): the fit runs to --iters",
+                approx ? "a sparse fit" : "--checkpoint-every keeps no state for it");
     if (o->checkpoint) {
         go.checkpoint = save_checkpoint;
         go.checkpoint_ctx = (void *)o->checkpoint;
@@ -105,6 +110,9 @@ int gpm_stage_fit_clips(const gpm_clip_t *const *clips, const char *const *actio
     gpm_gpdm_state_destroy(&resume);
     gpm_log(GPM_LOG_INFO, "[gpmgm fit] objective start=%.16g end=%.16g after %d iterations (%s), %.2f s",
             res.f_start, res.f_end, res.iterations, res.stop ? res.stop : "", res.wall_s);
+    if (res.holdout_iteration >= 0)
+        gpm_log(GPM_LOG_INFO, "[gpmgm fit] kept the point of iteration %d (held-out score %.6g)", res.holdout_iteration,
+                res.holdout_score);
 
     if (!(m = gpm_model_init())) { rc = GPM_ENOMEM; goto fail; }
     m->stage = GPM_STAGE_FIT;

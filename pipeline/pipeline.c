@@ -15,6 +15,8 @@ void gpm_pipeline_opts_init(gpm_pipeline_opts_t *o)
     o->iters = 300;
     o->balanced = 0;
     o->checkpoint_every = 0;
+    o->holdout_every = 10;
+    o->holdout_patience = 3;
     o->checkpoint = NULL;
     o->resume = NULL;
     o->objective = GPM_GPDM_OBJ_FIXED;
@@ -52,6 +54,8 @@ int gpm_pipeline_opts_check(const gpm_pipeline_opts_t *o)
         return gpm_error(GPM_EUSAGE, "unknown method %d", (int)o->method);
     if (o->fps < 0 || o->fps > 1000) return gpm_error(GPM_EUSAGE, "--fps must be in [0, 1000], found %g", o->fps);
     if (o->iters < 0) return gpm_error(GPM_EUSAGE, "--iters must be >= 0, found %d", o->iters);
+    if (o->holdout_every < 0) return gpm_error(GPM_EUSAGE, "--holdout-every must be >= 0, found %d", o->holdout_every);
+    if (o->holdout_patience < 1) return gpm_error(GPM_EUSAGE, "--holdout-patience must be >= 1, found %d", o->holdout_patience);
     if (o->checkpoint_every < 0) return gpm_error(GPM_EUSAGE, "--checkpoint-every must be >= 0, found %d", o->checkpoint_every);
     if (o->approx < GPM_APPROX_DENSE || o->approx > GPM_APPROX_AUTO) return gpm_error(GPM_EUSAGE, "unknown approximation %d", o->approx);
     if (o->inducing < 1) return gpm_error(GPM_EUSAGE, "--inducing must be >= 1, found %d", o->inducing);

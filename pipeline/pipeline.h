@@ -63,6 +63,9 @@ typedef struct {
     int balanced;                 /* lambda = D/q [0] */
     int checkpoint_every;         /* restart L-BFGS (and save the checkpoint) every K iterations;
                                    * 0 = one run, no checkpoints [0] (gpdm.h gpm_gpdm_state_t) */
+    int holdout_every;            /* stop the fit on held-out frames: check every K iterations, 0 = off
+                                   * [10] (gpdm.h holdout_every) */
+    int holdout_patience;         /* checks without improvement before the stop [3] */
     const char *checkpoint;       /* checkpoint file, rewritten atomically at each restart [NULL] */
     const char *resume;           /* continue the fit from this checkpoint [NULL] */
     gpm_gpdm_objective_t objective; /* what fit and constrain optimise (src/gpdm.h)

@@ -50,6 +50,8 @@ void gpm_gpdm_opts_init(gpm_gpdm_opts_t *o)
     const double th[3] = GPM_GPDM_THETA_FIXED, td[4] = GPM_GPDM_THETAD_FIXED;
     memcpy(o->theta_fixed, th, sizeof th);
     memcpy(o->thetad_fixed, td, sizeof td);
+    o->holdout_every = 0;
+    o->holdout_patience = 3;
 }
 
 int gpm_gpdm_opts_check(const gpm_gpdm_opts_t *o)
@@ -67,6 +69,9 @@ int gpm_gpdm_opts_check(const gpm_gpdm_opts_t *o)
     if (!isfinite(o->init_noise) || o->init_noise < 0.0)
         return gpm_error(GPM_EUSAGE, "init noise must be >= 0, found %g", o->init_noise);
     if (o->restart_every < 0) return gpm_error(GPM_EUSAGE, "restart interval must be >= 0, found %d", o->restart_every);
+    if (o->holdout_every < 0) return gpm_error(GPM_EUSAGE, "held-out check interval must be >= 0, found %d", o->holdout_every);
+    if (o->holdout_patience < 1)
+        return gpm_error(GPM_EUSAGE, "held-out patience must be >= 1, found %d", o->holdout_patience);
     if (o->checkpoint && o->restart_every < 1)
         return gpm_error(GPM_EUSAGE, "checkpoints need a restart interval >= 1 (--checkpoint-every)");
     if (o->objective != GPM_GPDM_OBJ_REFERENCE && o->objective != GPM_GPDM_OBJ_FIXED)
@@ -373,6 +378,66 @@ static void gather_pairs(const gpm_gpdm_t *m, double *Xin, double *Xout, int M)
             t += b - a - 1;
         }
     }
+}
+
+/* From A = K^-1 T: in sample T - (K - I/beta) A = A / beta, so |T_i - E[f(x_i)]|^2 = |A_i|^2 / beta^2;
+ * held out |T_i - mean_{-i}(x_i)|^2 = |A_i|^2 / (K^-1)_ii^2. */
+int gpm_gp_residuals_sq(const gpm_kernel_t *k, double beta, const gpm_mat_t *X, const gpm_mat_t *T, double *fit,
+                        double *loo)
+{
+    int n = X->rows, q = X->cols, d = T->cols, rc;
+    double logdet;
+    double *K = gpm_malloc((size_t)n * (size_t)n, sizeof(double));
+    double *A = gpm_malloc((size_t)n * (size_t)d, sizeof(double));
+    if (!K || !A) { free(K); free(A); return GPM_ENOMEM; }
+    if ((rc = gpm_kernel_chol(k, X->data, X->ld, n, q, K, n, 0, &logdet, NULL)) < 0) goto done;
+    if (LAPACKE_dpotri(LAPACK_COL_MAJOR, 'L', n, K, n) != 0) { rc = gpm_error(GPM_ENUM, "LOO: kernel inverse failed"); goto done; }
+    for (int j = 0; j < n; j++)
+        for (int i = 0; i < j; i++) K[(size_t)j * (size_t)n + (size_t)i] = K[(size_t)i * (size_t)n + (size_t)j];
+    cblas_dgemm(CblasColMajor, CblasNoTrans, CblasNoTrans, n, d, n, 1.0, K, n, T->data, T->ld, 0.0, A, n);
+    for (int i = 0; i < n; i++) {
+        double kii = K[(size_t)i * (size_t)n + (size_t)i], e = 0;
+        for (int c = 0; c < d; c++) e += A[(size_t)c * (size_t)n + (size_t)i] * A[(size_t)c * (size_t)n + (size_t)i];
+        if (fit) fit[i] = e / (beta * beta);
+        if (loo) loo[i] = e / (kii * kii);
+    }
+done:
+    free(K);
+    free(A);
+    return rc;
+}
+
+int gpm_gpdm_holdout_score(const gpm_gpdm_t *m, double *score)
+{
+    int N = m->N, M = m->N - m->nseq, q = m->q, rc;
+    gpm_mat_t Xin = GPM_MAT_INIT, Xout = GPM_MAT_INIT;
+    double *r = gpm_malloc((size_t)(N > M ? N : M), sizeof *r);
+    if (!r) return GPM_ENOMEM;
+    if ((rc = gpm_mat_init(&Xin, M, q)) < 0 || (rc = gpm_mat_init(&Xout, M, q)) < 0) goto done;
+    gather_pairs(m, Xin.data, Xout.data, M);
+    gpm_kernel_t ko = {GPM_KERNEL_RBF, {m->theta[0], m->theta[1], m->theta[2], 0}};
+    gpm_kernel_t kd = {GPM_KERNEL_LIN_RBF, {m->thetad[0], m->thetad[1], m->thetad[2], m->thetad[3]}};
+    double er = 0, vr = 0, es = 0, vs = 0;
+    if ((rc = gpm_gp_residuals_sq(&ko, m->theta[2], &m->X, &m->Y, NULL, r)) < 0) goto done;
+    for (int i = 0; i < N; i++) er += r[i];
+    for (int d = 0; d < m->D; d++) vr += cblas_ddot(N, m->Y.data + (size_t)d * (size_t)m->Y.ld, 1, m->Y.data + (size_t)d * (size_t)m->Y.ld, 1);
+    if ((rc = gpm_gp_residuals_sq(&kd, m->thetad[3], &Xin, &Xout, NULL, r)) < 0) goto done;
+    for (int i = 0; i < M; i++) es += r[i];
+    for (int c = 0; c < q; c++)
+        for (int i = 0; i < M; i++) {
+            double st = GPM_AT(&Xout, i, c) - GPM_AT(&Xin, i, c);
+            vs += st * st;
+        }
+    if (!(er > 0 && vr > 0 && es > 0 && vs > 0) || !isfinite(er + vr + es + vs)) {
+        rc = gpm_error(GPM_ENUM, "held-out score: degenerate errors (reconstruction %g over %g, one-step %g over %g)", er, vr, es, vs);
+        goto done;
+    }
+    *score = log(er / vr) + log(es / vs);
+done:
+    free(r);
+    gpm_mat_destroy(&Xin);
+    gpm_mat_destroy(&Xout);
+    return rc;
 }
 
 /* (pair_gamma/2) sum_k |x_a - x_b|^2 / s^2 over the constraint pairs, s^2 = (1/N) sum_i |x_i - xbar|^2
@@ -712,6 +777,10 @@ typedef struct {
     int nev, nfail, iters, done, k0, log_every, stop_tol, stop_target;
     double t0, last_good, best_f;
     double *best_p;
+    /* stopping on held-out frames: on when ho_p is set */
+    int ho_iter, ho_wait, stop_holdout, ho_rc;
+    double ho_best;
+    double *ho_p;
     double past[PAST];
     int np;
 } fitctx_t;
@@ -759,6 +828,20 @@ static int fit_progress(void *inst, const lbfgsfloatval_t *x, const lbfgsfloatva
         return 1;
     }
     c->past[k % PAST] = fx;
+    if (c->ho_p && k % o->holdout_every == 0) {
+        double sc;
+        if ((c->ho_rc = gpm_gpdm_set_params(c->m, x)) < 0 || (c->ho_rc = gpm_gpdm_holdout_score(c->m, &sc)) < 0) return 1;
+        if (o->verbosity >= 1) gpm_log(GPM_LOG_DEBUG, "gpdm: iteration %d held-out score %.6g", k, sc);
+        if (sc < c->ho_best) {
+            c->ho_best = sc;
+            c->ho_iter = k;
+            c->ho_wait = 0;
+            memcpy(c->ho_p, x, (size_t)n * sizeof *x);
+        } else if (++c->ho_wait >= o->holdout_patience) {
+            c->stop_holdout = 1;
+            return 1;
+        }
+    }
     return 0;
 }
 
@@ -834,7 +917,10 @@ int gpm_gpdm_fit(gpm_gpdm_t *m, const gpm_gpdm_opts_t *o, gpm_gpdm_fit_t *res)
     lbfgsfloatval_t *x = lbfgs_malloc(np);
     double *g = gpm_malloc((size_t)np, sizeof *g);
     double *best = gpm_malloc((size_t)np, sizeof *best);
-    if (!x || !g || !best) {
+    int holdout = o->holdout_every > 0 && o->restart_every == 0 && !m->approx && o->iters > 0;
+    double *ho_p = holdout ? gpm_malloc((size_t)np, sizeof *ho_p) : NULL;
+    r.holdout_iteration = -1;
+    if (!x || !g || !best || (holdout && !ho_p)) {
         rc = x ? GPM_ENOMEM : gpm_error(GPM_ENOMEM, "out of memory for %d L-BFGS parameters", np);
         goto done;
     }
@@ -863,6 +949,12 @@ int gpm_gpdm_fit(gpm_gpdm_t *m, const gpm_gpdm_opts_t *o, gpm_gpdm_fit_t *res)
         c.np = np;
         c.log_every = o->iters >= 20 ? o->iters / 20 : 1;
         memcpy(best, x, (size_t)np * sizeof *x);
+        if (holdout) {
+            /* the start is a candidate too */
+            if ((rc = gpm_gpdm_holdout_score(m, &c.ho_best)) < 0) goto done;
+            c.ho_p = ho_p;
+            memcpy(ho_p, x, (size_t)np * sizeof *x);
+        }
         if (rs) {
             c.done = c.iters = c.k0 = rs->iterations;
             c.nev = rs->evaluations;
@@ -878,7 +970,7 @@ int gpm_gpdm_fit(gpm_gpdm_t *m, const gpm_gpdm_opts_t *o, gpm_gpdm_fit_t *res)
         int st = LBFGSERR_MAXIMUMITERATION;
         /* One L-BFGS run, or segments of restart_every iterations, each restarted from the best
          * point so far with an empty memory (see gpm_gpdm_state_t for why). */
-        while (c.done < o->iters && st == LBFGSERR_MAXIMUMITERATION && !c.stop_target && !c.stop_tol) {
+        while (c.done < o->iters && st == LBFGSERR_MAXIMUMITERATION && !c.stop_target && !c.stop_tol && !c.stop_holdout) {
             int seg = o->restart_every > 0 ? o->restart_every : o->iters;
             lp.max_iterations = seg < o->iters - c.done ? seg : o->iters - c.done;
             memcpy(x, best, (size_t)np * sizeof *x);
@@ -893,14 +985,23 @@ int gpm_gpdm_fit(gpm_gpdm_t *m, const gpm_gpdm_opts_t *o, gpm_gpdm_fit_t *res)
                 if ((rc = o->checkpoint(&cs, o->checkpoint_ctx)) < 0) goto done;
             }
         }
+        if (c.ho_rc < 0) {
+            rc = gpm_error_wrap(c.ho_rc, "GPDM held-out check at iteration %d", c.iters);
+            goto done;
+        }
         r.lbfgs_status = st;
         r.iterations = c.iters;
         r.evaluations = c.nev;
-        r.stop = c.stop_target ? "objective target reached"
-                 : c.stop_tol  ? "objective tolerance reached"
-                               : lbfgs_reason(st);
+        r.stop = c.stop_target    ? "objective target reached"
+                 : c.stop_tol     ? "objective tolerance reached"
+                 : c.stop_holdout ? "held-out errors stopped improving"
+                                  : lbfgs_reason(st);
         if (c.nfail) gpm_log(GPM_LOG_DEBUG, "gpdm: %d failed evaluations were rejected", c.nfail);
-        memcpy(x, best, (size_t)np * sizeof *x);
+        memcpy(x, holdout ? ho_p : best, (size_t)np * sizeof *x);
+        if (holdout) {
+            r.holdout_iteration = c.ho_iter;
+            r.holdout_score = c.ho_best;
+        }
         if ((rc = gpm_gpdm_set_params(m, x)) < 0 || (rc = gpm_gpdm_objective(m, &r.f_end, g)) < 0) {
             gpm_error_wrap(rc, "GPDM end point");
             goto done;
@@ -919,6 +1020,7 @@ done:
     if (x) lbfgs_free(x);
     free(g);
     free(best);
+    free(ho_p);
     return rc;
 }
 

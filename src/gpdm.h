@@ -79,6 +79,15 @@ typedef struct {
     gpm_gpdm_objective_t objective; /* [GPM_GPDM_OBJ_FIXED] */
     double theta_fixed[3];          /* what GPM_GPDM_OBJ_FIXED holds theta at [GPM_GPDM_THETA_FIXED] */
     double thetad_fixed[4];         /* and thetad [GPM_GPDM_THETAD_FIXED] */
+    /* Stopping on held-out frames: every holdout_every iterations the current point is scored by
+     * its leave-one-out errors (gpm_gpdm_holdout_score); the fit stops after holdout_patience
+     * checks without a better score and ends at the best-scoring point, so iters is a cap. The
+     * fit's X keeps moving long after the held-out errors have settled (they then wander by
+     * 10-40% with the iteration count), so without it a model depends on where the fit stops.
+     * Exact fits without restarts only (a sparse fit's N is too large for the N x N inverses, and
+     * a checkpoint does not hold the stop's state). 0: off [0] */
+    int holdout_every;
+    int holdout_patience;           /* [3] */
 } gpm_gpdm_opts_t;
 
 /* Where a segmented fit stands at a segment boundary: everything the rest of the fit depends on.
@@ -228,6 +237,8 @@ typedef struct {
     const char *stop;       /* why it stopped (static string) */
     double wall_s;          /* wall-clock seconds of the fit */
     double cpu_s;           /* process CPU seconds of the fit (all threads) */
+    int holdout_iteration;  /* the iteration whose point the fit kept by its held-out score, -1: none */
+    double holdout_score;   /* that score */
 } gpm_gpdm_fit_t;
 
 /* Minimise the objective over p with liblbfgs from the current state; sets m->lambda from the
@@ -237,6 +248,20 @@ typedef struct {
  * Returns 0 (also when stopped by the iteration cap or a line-search failure: see res->stop),
  * or the error of the start evaluation. */
 int gpm_gpdm_fit(gpm_gpdm_t *m, const gpm_gpdm_opts_t *o, gpm_gpdm_fit_t *res) GPM_RESULT_USED;
+
+/* Squared residuals of a GP (kernel k, white-noise precision beta, inputs X n x q, centred targets
+ * T n x d) at each training row: fit[i] with the GP's own mean, loo[i] held out (each row
+ * predicted by the GP without it, Rasmussen & Williams eq. 5.12). fit or loo may be NULL.
+ * Returns 0, GPM_ENUM (kernel not positive definite after jitter) or GPM_ENOMEM. */
+int gpm_gp_residuals_sq(const gpm_kernel_t *k, double beta, const gpm_mat_t *X, const gpm_mat_t *T, double *fit,
+                        double *loo) GPM_RESULT_USED;
+
+/* Held-out score of m's current latent points and hyperparameters: ln of the pooled held-out
+ * reconstruction error (sum over frames of the leave-one-out |y_t - E[f_O(x_t)]|^2 over the sum of
+ * |y_t|^2, Y centred) plus ln of the pooled held-out one-step error (the same for f_D's pairs over
+ * the sum of |x_{t+1} - x_t|^2). Both ratios are scale-free, so the sum weighs a relative change
+ * of either the same. Exact GPs (the sparse terms are not used). */
+int gpm_gpdm_holdout_score(const gpm_gpdm_t *m, double *score) GPM_RESULT_USED;
 
 /* A 64-bit hash (FNV-1a) of what a fit's trajectory depends on apart from the iteration cap: the
  * observations, sequences, current parameters and the settings o. A checkpoint records it, and a

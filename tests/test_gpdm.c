@@ -473,6 +473,62 @@ static void test_fit_fixed(void **state)
     gpm_gpdm_destroy(&m);
 }
 
+/* Stopping on held-out frames: the fit keeps the best-scoring of its checks (every fit capped at a
+ * check's iteration ends at a point that scores no better), stops `patience` checks after it, and a
+ * larger cap then gives the same model bit for bit. */
+static void test_fit_holdout(void **state)
+{
+    (void)state;
+    gpm_gpdm_t m;
+    gpm_gpdm_opts_t o;
+    gpm_gpdm_opts_init(&o);
+    o.q = 2;
+    o.verbosity = 0;
+    o.iters = 400;
+    o.holdout_every = 5;
+    o.holdout_patience = 2;
+    synth(&m, 40, 5, 2, 2);
+    gpm_gpdm_fit_t r;
+    assert_int_equal(gpm_gpdm_fit(&m, &o, &r), 0);
+    double sc;
+    assert_int_equal(gpm_gpdm_holdout_score(&m, &sc), 0);
+    printf("held-out stop: %d iterations (%s), kept iteration %d, score %.6g\n", r.iterations, r.stop,
+           r.holdout_iteration, r.holdout_score);
+    assert_true(r.holdout_iteration >= 0 && r.holdout_iteration < r.iterations);
+    assert_true(fabs(sc - r.holdout_score) <= 1e-12 * fabs(sc));
+    assert_string_equal(r.stop, "held-out errors stopped improving");
+    assert_int_equal(r.iterations, r.holdout_iteration + o.holdout_every * o.holdout_patience);
+    gpm_mat_t X;
+    assert_int_equal(gpm_mat_dup(&X, &m.X), 0);
+    gpm_gpdm_destroy(&m);
+    for (int k = 0; k <= r.iterations; k += o.holdout_every) {
+        gpm_gpdm_opts_t p = o;
+        p.iters = k;
+        p.holdout_every = 0;
+        synth(&m, 40, 5, 2, 2);
+        gpm_gpdm_fit_t rk;
+        assert_int_equal(gpm_gpdm_fit(&m, &p, &rk), 0);
+        assert_int_equal(gpm_gpdm_holdout_score(&m, &sc), 0);
+        if (k == r.holdout_iteration) assert_true(fabs(sc - r.holdout_score) <= 1e-9 * fabs(sc));
+        else assert_true(sc >= r.holdout_score);
+        gpm_gpdm_destroy(&m);
+    }
+    o.iters = 3000;
+    synth(&m, 40, 5, 2, 2);
+    gpm_gpdm_fit_t r2;
+    assert_int_equal(gpm_gpdm_fit(&m, &o, &r2), 0);
+    assert_int_equal(r2.iterations, r.iterations);
+    for (int c = 0; c < 2; c++)
+        for (int i = 0; i < 40; i++) assert_true(GPM_AT(&m.X, i, c) == GPM_AT(&X, i, c));
+    gpm_gpdm_destroy(&m);
+    gpm_mat_destroy(&X);
+    o.holdout_every = -1;
+    assert_int_equal(gpm_gpdm_opts_check(&o), GPM_EUSAGE);
+    o.holdout_every = 5;
+    o.holdout_patience = 0;
+    assert_int_equal(gpm_gpdm_opts_check(&o), GPM_EUSAGE);
+}
+
 static void test_fit_reference(void **state)
 {
     (void)state;
@@ -553,6 +609,7 @@ int main(void)
         cmocka_unit_test(test_rollout_reference),
         cmocka_unit_test(test_fit_zero_iterations),
         cmocka_unit_test(test_fit_fixed),
+        cmocka_unit_test(test_fit_holdout),
         cmocka_unit_test(test_fit_reference),
         cmocka_unit_test(test_errors),
     };

@@ -84,6 +84,7 @@ static void test_real_run_walk(void **state)
     o.min_action_s = 0;
     /* the reference objective: README's T-GPDM table rows for it come from this test */
     o.objective = GPM_GPDM_OBJ_REFERENCE;
+    o.holdout_every = 0; /* #3's checks are of the 150-iteration fit, without the held-out stop */
     gpm_model_t *m = NULL;
     assert_int_equal(gpm_stage_fit(clips, 2, &mo, &o, &m), 0);
 

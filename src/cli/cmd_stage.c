@@ -72,7 +72,7 @@ enum {
     O_METHOD = 3001, O_FPS, O_ITERS, O_BALANCED, O_MINSEP, O_MAXPP, O_MAXCELLS, O_CITERS, O_CWEIGHT, O_CSTART,
     O_SAMPLES, O_INTERP, O_KNN, O_RADIUS, O_WD, O_WA, O_WL, O_MAXJ, O_NP, O_DISTINCT, O_KEEPCAND, O_LEADIN,
     O_LEADOUT, O_MAXCAND, O_NOFOOTFIX, O_FEET, O_WACC, O_MINACT, O_OUTUNIT, O_GRAPHK, O_DECODE, O_CKPT,
-    O_CKPT_EVERY, O_RESUME, O_OBJECTIVE, O_APPROX, O_INDUCING, O_LOOPS,
+    O_CKPT_EVERY, O_RESUME, O_OBJECTIVE, O_APPROX, O_INDUCING, O_LOOPS, O_HOEVERY, O_HOPAT,
     /* structural options, accepted only where they make sense */
     O_ACTION = 3101, O_ACTIONS, O_INDEX, O_DIR = 'd'
 };
@@ -96,6 +96,11 @@ static const popt_t popts[] = {
     {"approx", required_argument, O_APPROX, "A", U_FIT,
      "f_O, f_D GPs: dense, dtc, fitc; auto: dense up to " GPM_STR(GPM_APPROX_AUTO_MAX_DENSE) " frames"},
     {"inducing", required_argument, O_INDUCING, "M", U_FIT, "inducing points of a sparse fit (dtc, fitc)"},
+    {"holdout-every", required_argument, O_HOEVERY, "K", U_FIT,
+     "check the held-out (leave-one-out) errors every K iterations, stop when\n"
+     "                            they stop improving, keep the best point; 0 = off (exact fits\n"
+     "                            without --checkpoint-every)"},
+    {"holdout-patience", required_argument, O_HOPAT, "N", U_FIT, "held-out checks without improvement before the stop"},
     {"checkpoint-every", required_argument, O_CKPT_EVERY, "K", U_FIT,
      "restart L-BFGS every K iterations, 0 = never; --checkpoint needs K >= 1"},
     {"checkpoint", required_argument, O_CKPT, "FILE", U_FIT, "save the fit's state there at every restart"},
@@ -189,6 +194,8 @@ static void default_text(int id, const gpm_pipeline_opts_t *d, char *buf, size_t
     case O_INTERP: snprintf(buf, n, "%s", interp_names[d->interp]); break;
     case O_MAXCAND: snprintf(buf, n, "%d", d->max_candidates); break;
     case O_CKPT_EVERY: snprintf(buf, n, "%d", d->checkpoint_every); break;
+    case O_HOEVERY: snprintf(buf, n, "%d", d->holdout_every); break;
+    case O_HOPAT: snprintf(buf, n, "%d", d->holdout_patience); break;
     case O_APPROX: snprintf(buf, n, "%s", gpm_approx_name(d->approx)); break;
     case O_INDUCING: snprintf(buf, n, "%d", d->inducing); break;
     case O_CKPT: snprintf(buf, n, "%s", d->checkpoint ? d->checkpoint : "none"); break;
@@ -363,6 +370,8 @@ static int pipeline_opt(const char *cmd, int c, const char *arg, gpm_pipeline_op
     }
     case O_MAXCAND: return int_opt(cmd, "max-candidates", arg, 1, 100000000L, &o->max_candidates);
     case O_CKPT_EVERY: return int_opt(cmd, "checkpoint-every", arg, 0, 100000000L, &o->checkpoint_every);
+    case O_HOEVERY: return int_opt(cmd, "holdout-every", arg, 0, 100000000L, &o->holdout_every);
+    case O_HOPAT: return int_opt(cmd, "holdout-patience", arg, 1, 100000000L, &o->holdout_patience);
     case O_APPROX: {
         const char *names[GPM_APPROX_AUTO + 1];
         for (int i = 0; i <= GPM_APPROX_AUTO; i++) names[i] = gpm_approx_name(i);
