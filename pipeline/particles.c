@@ -12,6 +12,7 @@
 
 #include "gp.h"
 #include "model_lookup.h"
+#include "particle.h"
 #include "prior.h"
 #include "rng.h"
 
@@ -29,20 +30,6 @@ int gpm_model_actions(const gpm_model_t *m, char (*labels)[64], int *seq_action)
     return n;
 }
 
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-/* Median of v[0..n-1] (reordered); NAN for n = 0. */
-static double median_of(double *v, int n)
-{
-    if (n <= 0) return NAN;
-    qsort(v, (size_t)n, sizeof *v, cmp_double);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 static double dist2_rows(const gpm_mat_t *A, int i, const gpm_mat_t *B, int j)
 {
     double s = 0;
@@ -51,27 +38,6 @@ static double dist2_rows(const gpm_mat_t *A, int i, const gpm_mat_t *B, int j)
         s += d * d;
     }
     return s;
-}
-
-int gpm_median_nn_distance(const gpm_mat_t *X, double *out)
-{
-    int n = X->rows;
-    *out = 0.0;
-    if (n < 2) return 0;
-    double *nn = gpm_malloc((size_t)n, sizeof *nn);
-    if (!nn) return GPM_ENOMEM;
-    for (int i = 0; i < n; i++) {
-        double best = INFINITY;
-        for (int j = 0; j < n; j++)
-            if (j != i) {
-                double d2 = dist2_rows(X, i, X, j);
-                if (d2 < best) best = d2;
-            }
-        nn[i] = sqrt(best);
-    }
-    *out = median_of(nn, n);
-    free(nn);
-    return 0;
 }
 
 /* Which training latent points the model's maps condition on, and the action of each (-1: a
@@ -149,7 +115,7 @@ int gpm_rollout_figures(const gpm_model_t *m, double radius, gpm_rollout_figures
             if (first < 0) first = s;
             for (int t = m->seq[s].start; t + 1 < m->seq[s].start + m->seq[s].nframes; t++) buf[n++] = sqrt(dist2_rows(&m->X, t, &m->X, t + 1));
         }
-        out->step[a] = median_of(buf, n);
+        out->step[a] = gpm_median(buf, n);
         n = 0;
         for (int s = 0; s < m->nseq; s++) {
             if (seq_action[s] != a) continue;
@@ -161,7 +127,7 @@ int gpm_rollout_figures(const gpm_model_t *m, double radius, gpm_rollout_figures
                 buf[n++] = st > 0 ? sqrt(e) / st : (e > 0 ? INFINITY : 0);
             }
         }
-        out->onestep[a] = median_of(buf, n);
+        out->onestep[a] = gpm_median(buf, n);
         /* the mean rollout from the first sequence's first point, for that sequence's length */
         int L = m->seq[first].nframes, moving = 0, near = 0;
         out->steps[a] = L;
@@ -298,7 +264,7 @@ int gpm_particles_run(const gpm_model_t *m, const gpm_particles_opts_t *o, gpm_p
             for (int i = 0; i < n; i++)
                 if (reached_at[(size_t)i * A + b] > 0) buf[got++] = reached_at[(size_t)i * A + b];
             out->reached[a][b] = (double)got / n;
-            out->median_steps[a][b] = median_of(buf, got);
+            out->median_steps[a][b] = gpm_median(buf, got);
         }
     }
 done:

@@ -9,6 +9,7 @@
 
 #include "gp.h"
 #include "model.h"
+#include "particle.h"
 #include "rng.h"
 
 #define GPM_PARTICLES_MAX_ACTIONS 16
@@ -18,9 +19,6 @@
  * labels, or GPM_EDATA when there are more than GPM_PARTICLES_MAX_ACTIONS. */
 int gpm_model_actions(const gpm_model_t *m, char (*labels)[64], int *seq_action) GPM_RESULT_USED;
 
-/* Median over the rows of X (n x d, any d) of the distance to the nearest other row, into *out
- * (0 for fewer than 2 rows). O(n^2 d). Returns 0 or GPM_ENOMEM. */
-int gpm_median_nn_distance(const gpm_mat_t *X, double *out) GPM_RESULT_USED;
 
 /* Mean rollout of f_D per action (the figures of issue 10, section 3). */
 typedef struct {

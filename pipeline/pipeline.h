@@ -154,6 +154,20 @@ int gpm_stage_project(gpm_model_t *m, const gpm_pipeline_opts_t *o) GPM_RESULT_U
 int gpm_stage_graph(gpm_model_t *m, const gpm_pipeline_opts_t *o) GPM_RESULT_USED;
 int gpm_stage_prune(gpm_model_t *m, const gpm_pipeline_opts_t *o) GPM_RESULT_USED;
 int gpm_stage_refit(gpm_model_t *m, const gpm_pipeline_opts_t *o) GPM_RESULT_USED;
+/* The part of refit model m's path k that f_D chains: its nodes h+1 .. t-1, entered from frame ra
+ * of the source sequence and left into frame rb of the target (rows of refit.X). Nodes h and t
+ * are the last of the path's leading run within eps of a frame of its source sequence and the
+ * first of its trailing run within eps of its target's (a candidate's blend starts and ends as
+ * copies of those frames), ra and rb the frames nearest them. A path that never leaves, and any
+ * path when eps <= 0, is chained whole: h = 0, t = nnodes - 1, ra, rb its end nodes. 0 or
+ * GPM_EDATA (a node outside refit.X). */
+int gpm_refit_path_span(const gpm_model_t *m, int k, double eps, int *h, int *t, int *ra, int *rb) GPM_RESULT_USED;
+/* The refit stage's choice of f_D's inverse width for refit model m (exact GPs), into
+ * m->refit.thetad[1]: of m->thetad[1] times 1, 2.5, 5, 10, 15 and 25, the one with the smallest
+ * ln(held-out one-step error of the actions' pairs) + ln(the same of the paths' pairs) (R&W eq.
+ * 5.12, each pooled relative to its squared steps); the fit's own when the model has no path
+ * pairs. 0, GPM_ENUM or GPM_ENOMEM. */
+int gpm_refit_choose_width(gpm_model_t *m) GPM_RESULT_USED;
 /* One BVH per kept path into outdir, named <from>-<to>-<k>.bvh, then the index file (written
  * last and atomically: it is the make target). */
 int gpm_stage_export(const gpm_model_t *m, const gpm_pipeline_opts_t *o, const char *outdir,

@@ -2,6 +2,8 @@
  * into a caller's workspace, frame <-> pose row conversion, and the kept transitions. */
 #include "prior.h"
 #include "model_lookup.h"
+#include "particle.h"
+#include "pipeline.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -70,6 +72,45 @@ int gpm_model_dynamics_pairs(const gpm_model_t *m, int **in, int **out, int *npa
         }
     *npairs = n;
     return 0;
+}
+
+int gpm_model_refit_dynamics_pairs(const gpm_model_t *m, int **in, int **out, int *npairs, int *nseq_pairs)
+{
+    int n, rc = gpm_model_dynamics_pairs(m, in, out, &n);
+    if (rc < 0) return rc;
+    if (nseq_pairs) *nseq_pairs = n;
+    /* the kept paths' directed edges join the sequence-internal pairs, each path's span that
+     * leaves its source (refit.c) with a dense model; a sparse model's N is too large for the
+     * spacing's N^2 search and chains its paths whole */
+    double eps = 0;
+    if (!m->approx && (rc = gpm_median_nn_distance(&m->X, &eps)) < 0) goto fail;
+    int extra = 0;
+    for (int k = 0; k < m->npaths; k++) extra += m->paths[k].nnodes > 1 ? m->paths[k].nnodes - 1 : 0;
+    int *a = realloc(*in, ((size_t)n + (size_t)extra + 1) * sizeof(int));
+    if (a) *in = a;
+    int *b = a ? realloc(*out, ((size_t)n + (size_t)extra + 1) * sizeof(int)) : NULL;
+    if (b) *out = b;
+    if (!a || !b) { rc = GPM_ENOMEM; goto fail; }
+    for (int k = 0; k < m->npaths; k++) {
+        int h, t, ra, rb;
+        if ((rc = gpm_refit_path_span(m, k, eps, &h, &t, &ra, &rb)) < 0) goto fail;
+        for (int i = h; i < t; i++) {
+            a[n] = i == h ? ra : m->paths[k].nodes[i];
+            b[n] = i + 1 == t ? rb : m->paths[k].nodes[i + 1];
+            if (a[n] < 0 || a[n] >= m->refit.X.rows || b[n] < 0 || b[n] >= m->refit.X.rows) {
+                rc = gpm_error(GPM_EDATA, "path %d node outside the refit set", k + 1);
+                goto fail;
+            }
+            n++;
+        }
+    }
+    *npairs = n;
+    return 0;
+fail:
+    free(*in);
+    free(*out);
+    *in = *out = NULL;
+    return rc;
 }
 
 /* Rows idx of X into a new matrix. */
@@ -194,28 +235,8 @@ int gpm_prior_init(const gpm_model_t *m, gpm_prior_source_t src, gpm_prior_t **o
         goto fail_rc;
 
     step = "dynamics map f_D";
-    if ((rc = gpm_model_dynamics_pairs(m, &pin, &pout, &npairs)) < 0) goto fail_rc;
-    if (refit) {
-        /* the kept paths' directed edges join the sequence-internal pairs */
-        int extra = 0;
-        for (int k = 0; k < m->npaths; k++) extra += m->paths[k].nnodes > 1 ? m->paths[k].nnodes - 1 : 0;
-        int *a = realloc(pin, ((size_t)npairs + (size_t)extra + 1) * sizeof(int));
-        if (!a) goto fail;
-        pin = a;
-        int *b = realloc(pout, ((size_t)npairs + (size_t)extra + 1) * sizeof(int));
-        if (!b) goto fail;
-        pout = b;
-        for (int k = 0; k < m->npaths; k++)
-            for (int t = 0; t + 1 < m->paths[k].nnodes; t++) {
-                pin[npairs] = m->paths[k].nodes[t];
-                pout[npairs] = m->paths[k].nodes[t + 1];
-                if (pin[npairs] < 0 || pin[npairs] >= X->rows || pout[npairs] < 0 || pout[npairs] >= X->rows) {
-                    rc = gpm_error(GPM_EDATA, "path %d node outside the refit set", k);
-                    goto fail_rc;
-                }
-                npairs++;
-            }
-    }
+    if ((rc = refit ? gpm_model_refit_dynamics_pairs(m, &pin, &pout, &npairs, NULL) : gpm_model_dynamics_pairs(m, &pin, &pout, &npairs)) < 0)
+        goto fail_rc;
     if (npairs < 1) {
         rc = gpm_error(GPM_EDATA, "no dynamics pairs (every sequence has a single frame)");
         goto fail_rc;

@@ -33,5 +33,9 @@ void gpm_model_pose_mean(const gpm_mat_t *Y, double *mean);
 /* The dynamics training pairs of a model's fit: rows r with r and r+1 in the same sequence.
  * *in and *out (npairs values, free()) receive the row indices. */
 int gpm_model_dynamics_pairs(const gpm_model_t *m, int **in, int **out, int *npairs) GPM_RESULT_USED;
+/* The same plus, after the first nseq_pairs (may be NULL) sequence pairs, each kept path's
+ * consecutive nodes as directed pairs (rows of refit.X): f_D of a refit model. GPM_EDATA when a
+ * node lies outside refit.X. */
+int gpm_model_refit_dynamics_pairs(const gpm_model_t *m, int **in, int **out, int *npairs, int *nseq_pairs) GPM_RESULT_USED;
 
 #endif

@@ -195,50 +195,6 @@ static double feature_residual(const gpm_tracker_t *t, const double *a, const do
     return s / n * scale * scale;
 }
 
-/* The median over the points of X of the distance to the nearest other point, points that
- * coincide with it (a cycle repeated exactly) not counted: the latent scale of the filter. */
-static double median_nn(const gpm_mat_t *X)
-{
-    int N = X->rows, q = X->cols;
-    if (N < 2) return 1.0;
-    double *nn = gpm_malloc((size_t)N, sizeof *nn), ms = 0;
-    if (!nn) return -1.0;
-    for (int i = 0; i < N; i++)
-        for (int k = 0; k < q; k++) ms += GPM_AT(X, i, k) * GPM_AT(X, i, k) / N;
-    double tiny = 1e-20 * (ms > 0 ? ms : 1);
-    int m = 0;
-    for (int i = 0; i < N; i++) {
-        double best = INFINITY;
-        for (int j = 0; j < N; j++) {
-            if (j == i) continue;
-            double d2 = 0;
-            for (int k = 0; k < q; k++) {
-                double d = GPM_AT(X, i, k) - GPM_AT(X, j, k);
-                d2 += d * d;
-            }
-            if (d2 > tiny && d2 < best) best = d2;
-        }
-        if (isfinite(best)) nn[m++] = best;
-    }
-    if (!m) {
-        free(nn);
-        return 1.0;
-    }
-    /* the median by partial selection sort is fine at a few thousand points, once per tracker */
-    int k = m / 2;
-    for (int i = 0; i <= k; i++) {
-        int b = i;
-        for (int j = i + 1; j < m; j++)
-            if (nn[j] < nn[b]) b = j;
-        double tmp = nn[i];
-        nn[i] = nn[b];
-        nn[b] = tmp;
-    }
-    double med = sqrt(nn[k]);
-    free(nn);
-    return med > 0 ? med : 1.0;
-}
-
 static void setup_camera(gpm_tracker_t *t)
 {
     int u = t->skel->up >= 0 && t->skel->up <= 2 ? t->skel->up : 1, f = (u + 1) % 3, l = (u + 2) % 3;
@@ -340,7 +296,9 @@ int gpm_tracker_init(const gpm_model_t *m, const gpm_track_opts_t *o, gpm_tracke
         features_of_points(t, t->pos, t->feat);
         for (int k = 0; k < t->F; k++) GPM_AT(&t->Ftr, i, k) = t->feat[k];
     }
-    if ((t->spacing = median_nn(&t->Xtr)) < 0) goto nomem;
+    /* the latent scale of the filter (1 for a model without two distinct points) */
+    if (gpm_median_nn_distance(&t->Xtr, &t->spacing) < 0) goto nomem;
+    if (!(t->spacing > 0)) t->spacing = 1.0;
     t->noise_d += o->diffusion * o->diffusion * t->spacing * t->spacing;
     if (o->likelihood == GPM_TRACK_REGRESS) {
         step = "feature regression f_FO^-1";

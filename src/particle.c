@@ -1,6 +1,48 @@
 #include "particle.h"
 
 #include <math.h>
+#include <stdlib.h>
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+double gpm_median(double *v, int n)
+{
+    if (n <= 0) return NAN;
+    qsort(v, (size_t)n, sizeof *v, cmp_double);
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+int gpm_median_nn_distance(const gpm_mat_t *X, double *out)
+{
+    int n = X->rows, d = X->cols, m = 0;
+    *out = 0.0;
+    if (n < 2) return 0;
+    double *nn = gpm_malloc((size_t)n, sizeof *nn), ms = 0;
+    if (!nn) return GPM_ENOMEM;
+    for (int i = 0; i < n; i++)
+        for (int c = 0; c < d; c++) ms += GPM_AT(X, i, c) * GPM_AT(X, i, c) / n;
+    double tiny = 1e-20 * (ms > 0 ? ms : 1);
+    for (int i = 0; i < n; i++) {
+        double best = INFINITY;
+        for (int j = 0; j < n; j++) {
+            if (j == i) continue;
+            double s = 0;
+            for (int c = 0; c < d; c++) {
+                double e = GPM_AT(X, i, c) - GPM_AT(X, j, c);
+                s += e * e;
+            }
+            if (s > tiny && s < best) best = s;
+        }
+        if (isfinite(best)) nn[m++] = sqrt(best);
+    }
+    *out = m ? gpm_median(nn, m) : 0.0;
+    free(nn);
+    return 0;
+}
 
 int gpm_particle_normalise(double *w, int n, double *ess)
 {

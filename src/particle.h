@@ -4,6 +4,7 @@
 #ifndef GPM_PARTICLE_H
 #define GPM_PARTICLE_H
 
+#include "matrix.h"
 #include "util.h"
 
 /* Turn n log weights into weights summing to 1, in place. The largest is subtracted first, so
@@ -20,5 +21,14 @@ void gpm_particle_systematic(const double *w, int n, int m, double u, int *idx);
 
 /* Weighted mean of the n particles X (n x q, row-major) into mean (q values). */
 void gpm_particle_mean(const double *X, int n, int q, const double *w, double *mean);
+
+/* Median of v[0..n-1] (reordered); NAN for n = 0. */
+double gpm_median(double *v, int n);
+
+/* Median over the rows of X (n x d, any d) of the distance to the nearest other row that does not
+ * coincide with it (a cycle repeated exactly would give 0), into *out: the latent scale of the
+ * particle experiments and the filter. 0 for fewer than 2 distinct rows. O(n^2 d). Returns 0 or
+ * GPM_ENOMEM. */
+int gpm_median_nn_distance(const gpm_mat_t *X, double *out) GPM_RESULT_USED;
 
 #endif

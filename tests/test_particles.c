@@ -13,6 +13,7 @@
 
 #include "model.h"
 #include "particles.h"
+#include "pipeline.h"
 #include "prior.h"
 
 #define LEAD 12   /* frames of the lead-in path */
@@ -218,6 +219,122 @@ static void test_reachability_refit_path(void **state)
     gpm_model_destroy(&m);
 }
 
+/* A refit model of cycle_model(1, ...) with one path from the lead into the far cycle: nodes
+ * start (a lead frame), nhead points just beside the lead frames after it, K points of a straight
+ * line from the lead's end to the far cycle's (7, 0, 0.3), ntail points just beside the far
+ * frames 10.. and the far frame after them. */
+static gpm_model_t *refit_path_model(int nhead, int ntail, int K)
+{
+    gpm_model_t *m = cycle_model(1, 1.0, 1e3);
+    int N = m->X.rows, P = nhead + K + ntail, n = 0;
+    m->stage = GPM_STAGE_REFIT;
+    m->refit.nbase = N;
+    assert_int_equal(gpm_mat_init(&m->refit.X, N + P, 3), 0);
+    assert_int_equal(gpm_mat_init(&m->refit.Y, N + P, m->D), 0);
+    for (int c = 0; c < 3; c++)
+        for (int i = 0; i < N; i++) GPM_AT(&m->refit.X, i, c) = GPM_AT(&m->X, i, c);
+    double pts[64][3];
+    for (int k = 0; k < nhead; k++)
+        for (int c = 0; c < 3; c++) pts[n + k][c] = GPM_AT(&m->X, LEAD - nhead + k, c) + (c == 0 ? 0.01 : 0);
+    n += nhead;
+    double x0 = GPM_AT(&m->X, LEAD - 1, 0), y0 = GPM_AT(&m->X, LEAD - 1, 1), z0 = GPM_AT(&m->X, LEAD - 1, 2);
+    for (int k = 0; k < K; k++, n++) {
+        double u = (k + 1.0) / (K + 1);
+        pts[n][0] = x0 + u * (7.0 - x0);
+        pts[n][1] = (1 - u) * y0;
+        pts[n][2] = z0 + u * (0.3 - z0);
+    }
+    for (int k = 0; k < ntail; k++, n++)
+        for (int c = 0; c < 3; c++) pts[n][c] = GPM_AT(&m->X, LEAD + LOOP + 10 + k, c) + (c == 0 ? 0.01 : 0);
+    for (int k = 0; k < P; k++)
+        for (int c = 0; c < 3; c++) GPM_AT(&m->refit.X, N + k, c) = pts[k][c];
+    m->npaths = 1;
+    m->paths = calloc(1, sizeof *m->paths);
+    assert_non_null(m->paths);
+    m->paths[0].from = 0;
+    m->paths[0].to = 2;
+    m->paths[0].nnodes = P + 2;
+    m->paths[0].nodes = malloc((size_t)(P + 2) * sizeof(int));
+    assert_non_null(m->paths[0].nodes);
+    m->paths[0].nodes[0] = LEAD - 1 - nhead;
+    for (int k = 0; k < P; k++) m->paths[0].nodes[k + 1] = N + k;
+    m->paths[0].nodes[P + 1] = LEAD + LOOP + 10 + ntail;
+    return m;
+}
+
+/* f_D chains only the span of a path that has left its source and not yet reached its target:
+ * the nodes beside the lead's frames and beside the far cycle's are left out, the span entered
+ * from the lead frame nearest its last such node and left into the far frame nearest the first;
+ * a path that leaves at once, and any path with eps 0, is chained whole. */
+static void test_refit_path_span(void **state)
+{
+    (void)state;
+    int K = 14, h, t, ra, rb;
+    for (int v = 0; v < 2; v++) {
+        int nh = v ? 3 : 0, nt = v ? 2 : 0;
+        gpm_model_t *m = refit_path_model(nh, nt, K);
+        double eps;
+        assert_int_equal(gpm_median_nn_distance(&m->X, &eps), 0);
+        int n = m->paths[0].nnodes;
+        assert_int_equal(gpm_refit_path_span(m, 0, eps, &h, &t, &ra, &rb), 0);
+        printf("    path of %d nodes (%d beside the lead, %d beside the far cycle): span %d..%d, from row %d into row %d\n", n, nh,
+               nt, h + 1, t + 1, ra + 1, rb + 1);
+        if (!v) {
+            assert_true(h == 0 && t == n - 1 && ra == m->paths[0].nodes[0] && rb == m->paths[0].nodes[n - 1]);
+        } else {
+            assert_int_equal(h, nh);
+            assert_int_equal(t, nh + K + 1);
+            assert_int_equal(ra, LEAD - 1);
+            assert_int_equal(rb, LEAD + LOOP + 10);
+        }
+        /* f_D's pairs: the sequences' and the span's */
+        int *in = NULL, *out = NULL, np = 0, ns = 0;
+        assert_int_equal(gpm_model_refit_dynamics_pairs(m, &in, &out, &np, &ns), 0);
+        assert_int_equal(np - ns, t - h);
+        assert_int_equal(in[ns], ra);
+        assert_int_equal(out[np - 1], rb);
+        free(in);
+        free(out);
+        assert_int_equal(gpm_refit_path_span(m, 0, 0.0, &h, &t, &ra, &rb), 0);
+        assert_true(h == 0 && t == n - 1);
+        m->paths[0].nodes[1] = m->refit.X.rows;
+        assert_int_equal(gpm_refit_path_span(m, 0, eps, &h, &t, &ra, &rb), GPM_EDATA);
+        gpm_model_destroy(&m);
+    }
+}
+
+/* The refit's f_D width: with a dynamics kernel far wider than the path's turn (inverse width
+ * 0.05: a length scale of 14 loop steps), the mean flow from the lead does not follow the path
+ * into the far cycle; the width the refit chooses by the held-out one-step errors does. */
+static void test_refit_width(void **state)
+{
+    (void)state;
+    gpm_model_t *m = refit_path_model(0, 0, 14);
+    for (int i = 0; i < m->X.rows; i++)
+        for (int c = 0; c < m->D; c++) GPM_AT(&m->refit.Y, i, c) = GPM_AT(&m->Y, i, c);
+    for (int i = m->X.rows; i < m->refit.X.rows; i++)
+        for (int c = 0; c < m->D; c++) GPM_AT(&m->refit.Y, i, c) = c < 3 ? GPM_AT(&m->refit.X, i, c) : GPM_AT(&m->refit.X, i, 0) * GPM_AT(&m->refit.X, i, 1);
+    m->refit.W = malloc((size_t)m->D * sizeof(double));
+    assert_non_null(m->refit.W);
+    for (int d = 0; d < m->D; d++) m->refit.W[d] = 1.0;
+    m->thetad[1] = 0.05;
+    memcpy(m->refit.theta, m->theta, sizeof m->theta);
+    memcpy(m->refit.thetad, m->thetad, sizeof m->thetad);
+    gpm_particles_opts_t o;
+    gpm_particles_opts_init(&o);
+    o.n = 64;
+    o.noise = 0;
+    gpm_particles_result_t r0, r1;
+    assert_int_equal(gpm_particles_run(m, &o, &r0), 0);
+    assert_int_equal(gpm_refit_choose_width(m), 0);
+    assert_int_equal(gpm_particles_run(m, &o, &r1), 0);
+    printf("    inverse width %g: lead->far %.2f; chosen %g: lead->far %.2f\n", m->thetad[1], r0.reached[0][2], m->refit.thetad[1],
+           r1.reached[0][2]);
+    assert_true(m->refit.thetad[1] > m->thetad[1]);
+    assert_true(r1.reached[0][2] > r0.reached[0][2] + 0.3);
+    gpm_model_destroy(&m);
+}
+
 /* One step: the mean flow moves a loop point to the next one; a noisy step scatters about it with
  * the predictive spread, and needs its buffers. */
 static void test_step(void **state)
@@ -276,6 +393,8 @@ int main(void)
         cmocka_unit_test(test_rollout_figures),
         cmocka_unit_test(test_reachability),
         cmocka_unit_test(test_reachability_refit_path),
+        cmocka_unit_test(test_refit_path_span),
+        cmocka_unit_test(test_refit_width),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
