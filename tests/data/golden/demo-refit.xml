@@ -1,8 +1,8 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <gpmgm-model version="1" stage="refit">
   <fit objective-start="43323.35185372915" objective-end="-43173.54013522913" iterations="80" seed="1">
-    <command>/work/h-prior/build/gpmgm fit --actions /tmp/gpmgm-cli.RJrRK2/golden-demo/actions.txt -S 15 --max-per-pair 2 --k-nearest 6 --loops --iters 100 -o /tmp/gpmgm-cli.RJrRK2/golden-demo/pipeline/fit.xml</command>
-    <tool-version>256dd6f</tool-version>
+    <command>/work/h-prior/build/gpmgm fit --actions /tmp/gpmgm-cli.NDHwvI/golden-demo/actions.txt -S 15 --max-per-pair 2 --k-nearest 6 --loops --iters 100 -o /tmp/gpmgm-cli.NDHwvI/golden-demo/pipeline/fit.xml</command>
+    <tool-version>c7c35c3</tool-version>
   </fit>
   <skeleton joints="26" unit-m="0.01" up="1" source="bvh">
     <joint name="Hips" parent="-1" end-site="0" euler="bvh">
@@ -1819,7 +1819,7 @@
     </X>
     <W n="39">0.9224663546119187 2.5633226036067596 21.94976725611841 607.3432963668309 88.49262657199009 1585.709891597901 112.4019700562591 10.153446052080982 101.74731778899896 71.51947497212572 6.743586021991847 10.638412249684183 15.392872724481013 10.393986333283738 107.19583622335153 72.94998635198061 6.910342081213942 10.329084018722385 12.731173743561245 120.80122929793754 97.20628506737688 3094.19734926973 264.8881647640874 129.5919536614959 8522.747043665 110.60047609706356 129.69020701137427 2578.866833030158 264.87139224747483 211.37596411354727 10794.764167772071 17.25474783815136 21.307831855778453 228.1534553048261 8.878687753751583 17.25474783815136 21.307831855778453 228.1534553048261 8.86656718699319</W>
     <theta>1 1 100</theta>
-    <thetad>0.001 0.2 0.009 10000</thetad>
+    <thetad>0.001 5 0.009 10000</thetad>
     <lambda>1</lambda>
   </refit>
 </gpmgm-model>
