@@ -39,13 +39,12 @@ $(OUT)/strip.svg: $(GPMGM_MODEL)
 	$(gpmgm_q)$(GPMGM) plot $< --strip $@ --path 1
 
 # Authoring: a clip composed from an action script (its timing report .tsv is written last: the
-# target), then the page showing every transition and the composed clip moving. jog / walk / jog:
-# on these clips every walk -> jog transition enters the jog after the last jog -> walk leaves it
-# (and after the jog's loop), so walk / jog / walk cannot be played (compose refuses it, naming
-# step 3).
-COMPOSE_SCRIPT ?= jog 2s, walk 3s, jog
+# target), then the page showing every transition and the composed clip moving. Walk / jog / walk:
+# a return, which needs the jog's own loop when the walk -> jog transition enters the jog after the
+# jog -> walk one leaves it.
+COMPOSE_SCRIPT ?= walk 3s, jog 2s, walk 3s
 author: $(OUT)/report.html
-$(OUT)/composed.tsv: $(GPMGM_MODEL)
+$(OUT)/composed.tsv: $(GPMGM_MODEL) Makefile
 	$(gpmgm_q)$(GPMGM) compose $< --script "$(COMPOSE_SCRIPT)" -o $(OUT)/composed.bvh
 $(OUT)/report.html: $(GPMGM_MODEL) $(GPMGM_INDEX) $(OUT)/composed.tsv
 	$(gpmgm_q)$(GPMGM) report $< -d $(OUT)/clips --clip $(OUT)/composed.bvh -o $@

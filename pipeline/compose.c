@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "bvh.h"
 #include "eval.h"
 #include "export.h"
 #include "feature.h"
@@ -22,6 +23,7 @@ void gpm_compose_opts_init(gpm_compose_opts_t *o)
     o->max_seconds = 3600;
     o->foot_fix = 1;
     o->feet = NULL;
+    o->loop_check = 1;
 }
 
 void gpm_compose_script_destroy(gpm_compose_script_t *s)
@@ -199,6 +201,7 @@ void gpm_compose_destroy(gpm_compose_t *c)
     free(c->seam_first);
     free(c->seam_len);
     free(c->seam_path);
+    free(c->loops_dropped);
     free(c);
 }
 
@@ -214,6 +217,204 @@ static const char *action_name(const gpm_model_t *m, const int *act, int a)
     for (int s = 0; s < m->nseq; s++)
         if (act[s] == a) return m->seq[s].action;
     return "?";
+}
+
+/* What the plan's moves need. A state is (step k, entry e, time t on step k's axis): e < NS is the
+ * start of sequence e (the first step only), NS + p "just after kept path p"; t counts frames from
+ * the step's anchor (the script's start, or the end of the last open step). */
+typedef struct {
+    const gpm_model_t *m;
+    int K, NS, NP;
+    int tol;                 /* frames a start may miss its time before it costs LATE per frame more */
+    int open_loop;           /* the cost of a loop inside an open step: only where it must */
+    const int *act, *sa, *dur, *R, *H;
+    const hop_t *hop;
+    const unsigned char *usable; /* per path: 1 = plays; 2 = a loop that fails eval's checks, played
+                                  * only where no plan can do without it (at FLAWED) */
+} plan_t;
+
+/* One move out of a state: play w frames of the sequence, then path p (a loop inside step k, or
+ * the switch into step k + 1). ts is the time the path starts, t2 the state's time after it. */
+typedef struct {
+    int p, ts, t2, next;
+    double c;
+} move_t;
+
+#define LATE 100.0
+#define FLAWED 1e7
+
+/* A start |x| frames off its time: beyond tol each frame counts LATE times, so the plan keeps every
+ * step within tol of its time whenever some plan can, and only then minimises the sum. */
+static double start_cost(const plan_t *P, int x)
+{
+    int ax = x < 0 ? -x : x;
+    return ax + (ax > P->tol ? LATE * (ax - P->tol) : 0);
+}
+
+/* The moves out of state (k, e, t) into mv (room for NP * (longest sequence + 1)); returns their count. */
+static int plan_moves(const plan_t *P, int k, int e, int t, move_t *mv)
+{
+    int n = 0;
+    const int s = e < P->NS ? e : P->hop[e - P->NS].to, f = e < P->NS ? 0 : P->hop[e - P->NS].f1 + 1;
+    for (int p = 0; p < P->NP; p++) {
+        const hop_t *h = &P->hop[p];
+        if (h->from != s || h->f0 < f) continue;
+        const int loop = P->act[h->to] == P->sa[k], sw = !loop && k + 1 < P->K && P->act[h->to] == P->sa[k + 1];
+        if (!loop && !sw) continue;
+        /* a first step with a duration may start at any frame f0 - w of its sequence (frame 0
+         * preferred by a thousandth of a frame per frame skipped) */
+        const int free_start = e < P->NS && P->dur[0] > 0, wlo = free_start ? 0 : h->f0 - f;
+        for (int w = wlo; w <= h->f0 - f; w++) {
+            double c = free_start ? 0.001 * (h->f0 - w) : 0;
+            int ts = t + w, t2;
+            if (loop) { /* an open step loops only to reach a switch it could not reach otherwise */
+                t2 = ts + h->n;
+                if (t2 > P->H[k]) continue;
+                c += (P->dur[k] > 0 ? 0.01 : P->open_loop) + (P->usable[p] == 2 ? FLAWED : 0);
+            } else {
+                if (P->dur[k] > 0) {
+                    c += start_cost(P, ts - (P->R[k] + P->dur[k])) + 0.01;
+                    t2 = ts + h->n;
+                } else {
+                    c += (P->m->seq[s].nframes - 1 - h->f0) + 0.01;
+                    t2 = h->n;
+                }
+                if (t2 > P->H[k + 1]) continue;
+            }
+            mv[n++] = (move_t){p, ts, t2, sw, c};
+        }
+    }
+    return n;
+}
+
+/* Does action a have a loop (any kept one when all, else one compose plays)? */
+static int has_loop(const plan_t *P, int a, int all)
+{
+    for (int p = 0; p < P->NP; p++)
+        if (P->act[P->hop[p].from] == a && P->act[P->hop[p].to] == a && (all || P->usable[p] == 1)) return 1;
+    return 0;
+}
+
+/* The times (on step k's axis, ascending, distinct) at which step k, entered at state (e0, t0),
+ * can start its switch to step k + 1 by the plan's own moves. reach: E * (H[k] + 1) bytes. */
+static int switch_times(const plan_t *P, int k, int e0, int t0, move_t *mv, unsigned char *reach, int *out)
+{
+    const int E = P->NS + P->NP, Hk = P->H[k];
+    int n = 0;
+    memset(reach, 0, (size_t)E * ((size_t)Hk + 1));
+    reach[(size_t)e0 * (size_t)(Hk + 1) + (size_t)t0] = 1;
+    for (int t = t0; t <= Hk; t++)
+        for (int e = 0; e < E; e++) {
+            if (!reach[(size_t)e * (size_t)(Hk + 1) + (size_t)t]) continue;
+            int nm = plan_moves(P, k, e, t, mv);
+            for (int i = 0; i < nm; i++) {
+                if (!mv[i].next) {
+                    reach[(size_t)(P->NS + mv[i].p) * (size_t)(Hk + 1) + (size_t)mv[i].t2] = 1;
+                    continue;
+                }
+                int dup = 0;
+                for (int j = 0; j < n && !dup; j++) dup = out[j] == mv[i].ts;
+                if (!dup && n <= Hk) out[n++] = mv[i].ts;
+            }
+        }
+    for (int i = 1; i < n; i++) /* insertion sort: a few dozen times */
+        for (int j = i; j > 0 && out[j - 1] > out[j]; j--) {
+            int x = out[j];
+            out[j] = out[j - 1];
+            out[j - 1] = x;
+        }
+    return n;
+}
+
+/* c as the BVH writer writes it (export's default unit) and the reader gives it back: eval judges
+ * clips in that skeleton form. *out: new. */
+static int as_written(const gpm_model_t *m, const gpm_clip_t *c, gpm_clip_t **out)
+{
+    gpm_str_t t = GPM_STR_INIT;
+    gpm_bvh_write_opts_t wo;
+    gpm_bvh_read_opts_t ro;
+    double k = 1;
+    gpm_bvh_write_opts_init(&wo);
+    gpm_bvh_read_opts_init(&ro);
+    int rc = gpm_bvh_write_scale(m->skel, &wo, &k);
+    if (rc >= 0) rc = gpm_bvh_write(c, &wo, &t);
+    ro.unit_m = m->skel->unit_m > 0 && k > 0 ? m->skel->unit_m / k : 0;
+    ro.up = m->skel->up;
+    if (rc >= 0) rc = gpm_bvh_parse("loop", t.s, t.l, &ro, out);
+    gpm_str_free(&t);
+    return rc;
+}
+
+/* usable[p] for every kept path: 1 for a switch; for a loop, 1 when its clip as export writes it
+ * (1 s either side, feet cleaned) passes eval's seam, smoothness, foot and floor checks, else 2
+ * (played only where the script cannot be played without it), since a loop plays again and again
+ * and its flaws with it. The loops that fail are listed in dropped. */
+static int loop_check(const gpm_model_t *m, const gpm_compose_opts_t *o, const int *act, const gpm_feet_t *feet,
+                      const double *floor, unsigned char *usable, gpm_str_t *dropped)
+{
+    int rc = 0, n = 0, *which = NULL;
+    gpm_eval_clip_t *ec = NULL;
+    gpm_clip_t **clips = NULL;
+    char (*names)[256] = NULL;
+    gpm_eval_t *e = NULL;
+    for (int p = 0; p < m->npaths; p++) usable[p] = 1;
+    if (!o->loop_check) return 0;
+    const size_t np = (size_t)m->npaths + 1;
+    if (!(which = gpm_malloc(np, sizeof *which)) || !(ec = gpm_calloc(np, sizeof *ec)) ||
+        !(clips = gpm_calloc(np, sizeof *clips)) || !(names = gpm_malloc(np, sizeof *names))) {
+        rc = GPM_ENOMEM;
+        goto done;
+    }
+    const int lead = (int)lround(1.0 / m->layout.frame_time);
+    gpm_contact_opts_t co;
+    gpm_footplant_opts_t fo;
+    gpm_contact_opts_init(&co);
+    gpm_footplant_opts_init(&fo);
+    for (int p = 0; p < m->npaths; p++) {
+        if (act[m->paths[p].from] != act[m->paths[p].to]) continue;
+        gpm_export_info_t in;
+        if ((rc = gpm_export_path_clip(m, p, lead, lead, &clips[n], &in)) < 0 ||
+            (rc = gpm_export_clip_name(m, p, names[n], sizeof names[n])) < 0)
+            goto done;
+        gpm_footplant_stats_t fs;
+        gpm_clip_t *w = NULL;
+        if (feet->nfeet > 0 && (rc = gpm_footplant_fix(clips[n], feet, floor, &co, &fo, &fs)) < 0) goto done;
+        if ((rc = as_written(m, clips[n], &w)) < 0) goto done;
+        gpm_clip_destroy(clips[n]);
+        clips[n] = w;
+        ec[n] = (gpm_eval_clip_t){names[n], clips[n], in.source_seq, in.target_seq, in.lead_in, in.path_frames,
+                                  in.lead_out};
+        which[n++] = p;
+    }
+    if (n == 0) goto done;
+    gpm_eval_opts_t eo;
+    gpm_eval_opts_init(&eo);
+    eo.feet = o->feet;
+    if ((rc = gpm_eval_clips(m, &eo, ec, n, &e)) < 0) goto done;
+    const unsigned bad = GPM_EVAL_FAIL_SEAM | GPM_EVAL_FAIL_SMOOTH | GPM_EVAL_FAIL_FOOT | GPM_EVAL_FAIL_FLOOR;
+    for (int i = 0; i < n; i++) {
+        unsigned f = e->clips[i].fails & bad;
+        if (!f) continue;
+        usable[which[i]] = 2;
+        size_t l = strlen(names[i]);
+        if (l > 4) names[i][l - 4] = '\0';
+        if ((rc = gpm_str_printf(dropped, "%s%s (%s%s%s%s", dropped->l ? ", " : "", names[i],
+                                 f & GPM_EVAL_FAIL_SEAM ? "seam " : "", f & GPM_EVAL_FAIL_SMOOTH ? "smooth " : "",
+                                 f & GPM_EVAL_FAIL_FOOT ? "foot " : "", f & GPM_EVAL_FAIL_FLOOR ? "floor " : "")) < 0)
+            goto done;
+        dropped->s[--dropped->l] = '\0'; /* the last reason's space */
+        if ((rc = gpm_str_puts(dropped, ")")) < 0) goto done;
+    }
+    rc = 0;
+done:
+    if (rc < 0 && rc != GPM_ENOMEM) gpm_error_wrap(rc, "compose: judging the loops");
+    gpm_eval_destroy(e);
+    for (int i = 0; clips && i < n; i++) gpm_clip_destroy(clips[i]);
+    free(clips);
+    free(ec);
+    free(which);
+    free(names);
+    return rc;
 }
 
 int gpm_compose_run(const gpm_model_t *m, const gpm_compose_script_t *sc, const gpm_compose_opts_t *o,
@@ -240,8 +441,14 @@ int gpm_compose_run(const gpm_model_t *m, const gpm_compose_script_t *sc, const 
     dp_t d = {NULL, NULL, NULL, NULL};
     gpm_compose_t *c = NULL;
     int64_t *chain = NULL;
-    int *rows_seq = NULL, *rows_node = NULL;
+    int *rows_seq = NULL, *rows_node = NULL, *swt = NULL, *run = NULL, *flawed = NULL;
+    move_t *mv = NULL;
+    unsigned char *reach = NULL, *usable = NULL;
+    gpm_str_t dropped = GPM_STR_INIT;
     gpm_mat_t Rm = GPM_MAT_INIT;
+    gpm_feet_t feet;
+    double floor[GPM_CONTACT_MAX_POINTS];
+    feet.nfeet = 0;
     act = gpm_malloc((size_t)NS + 1, sizeof *act);
     sa = gpm_malloc((size_t)K, sizeof *sa);
     dur = gpm_malloc((size_t)K, sizeof *dur);
@@ -249,7 +456,10 @@ int gpm_compose_run(const gpm_model_t *m, const gpm_compose_script_t *sc, const 
     H = gpm_malloc((size_t)K, sizeof *H);
     off = gpm_malloc((size_t)K + 1, sizeof *off);
     hop = gpm_malloc((size_t)NP + 1, sizeof *hop);
-    if (!act || !sa || !dur || !R || !H || !off || !hop) goto done;
+    usable = gpm_malloc((size_t)NP + 1, 1);
+    flawed = gpm_malloc((size_t)K, sizeof *flawed);
+    if (!act || !sa || !dur || !R || !H || !off || !hop || !usable || !flawed) goto done;
+    for (int k = 0; k < K; k++) flawed[k] = -1;
     if ((rc = gpm_model_seq_actions(m, act)) < 0) goto done;
 
     /* the script against the model, before anything is composed */
@@ -309,6 +519,17 @@ int gpm_compose_run(const gpm_model_t *m, const gpm_compose_script_t *sc, const 
             goto done;
         }
     }
+    if (o->foot_fix || o->loop_check) {
+        gpm_contact_opts_t co;
+        gpm_contact_opts_init(&co);
+        if ((rc = gpm_export_feet(m, o->feet, &co, &feet, floor)) < 0) goto done;
+    }
+    {
+        gpm_feet_t nofeet;
+        nofeet.nfeet = 0;
+        if ((rc = loop_check(m, o, act, o->foot_fix ? &feet : &nofeet, floor, usable, &dropped)) < 0) goto done;
+        if (dropped.l) gpm_log(GPM_LOG_DEBUG, "compose: loops failing eval's checks: %s", dropped.s);
+    }
 
     /* time axes: R[k] requested start of step k relative to its anchor, H[k] its horizon */
     const int slack = 4 * (maxlen + maxpath);
@@ -325,15 +546,22 @@ int gpm_compose_run(const gpm_model_t *m, const gpm_compose_script_t *sc, const 
                        (long long)off[K]);
         goto done;
     }
+    int Hmax = 0;
+    for (int k = 0; k < K; k++) Hmax = H[k] > Hmax ? H[k] : Hmax;
     size_t NT = (size_t)off[K];
     d.cost = gpm_malloc(NT, sizeof *d.cost);
     d.prev = gpm_malloc(NT, sizeof *d.prev);
     d.move = gpm_malloc(NT, sizeof *d.move);
     d.tie = gpm_calloc(NT, sizeof *d.tie);
-    if (!d.cost || !d.prev || !d.move || !d.tie) {
+    mv = gpm_malloc((size_t)NP * ((size_t)maxlen + 1) + 1, sizeof *mv);
+    reach = gpm_malloc((size_t)E * ((size_t)Hmax + 1), 1);
+    swt = gpm_malloc((size_t)Hmax + 1, sizeof *swt);
+    run = gpm_malloc(2 * ((size_t)Hmax + 1), sizeof *run);
+    if (!d.cost || !d.prev || !d.move || !d.tie || !mv || !reach || !swt || !run) {
         rc = GPM_ENOMEM;
         goto done;
     }
+    plan_t P = {m, K, NS, NP, (int)lround(0.5 / ft), 2 * (maxlen + maxpath), act, sa, dur, R, H, hop, usable};
     for (size_t i = 0; i < NT; i++) d.cost[i] = INFINITY, d.prev[i] = -1, d.move[i] = -1;
     const uint64_t seed = mix64((uint64_t)o->seed);
     for (int s = 0; s < NS; s++)
@@ -348,39 +576,20 @@ int gpm_compose_run(const gpm_model_t *m, const gpm_compose_script_t *sc, const 
                 double cst = d.cost[id];
                 if (!isfinite(cst)) continue;
                 any = 1;
-                int s = e < NS ? e : hop[e - NS].to, f = e < NS ? 0 : hop[e - NS].f1 + 1;
-                for (int p = 0; p < NP; p++) {
-                    const hop_t *h = &hop[p];
-                    if (h->from != s || h->f0 < f) continue;
-                    /* a first step with a duration may start at any frame f0 - w of its sequence
-                     * (frame 0 preferred by a thousandth of a frame per frame skipped) */
-                    int free_start = e < NS && dur[0] > 0, wlo = free_start ? 0 : h->f0 - f;
-                    for (int w = wlo; w <= h->f0 - f; w++) {
-                        double c1 = cst + (free_start ? 0.001 * (h->f0 - w) : 0);
-                        if (act[h->from] == sa[k] && act[h->to] == sa[k] && dur[k] > 0) { /* a loop */
-                            int t2 = t + w + h->n;
-                            if (t2 <= Hk) relax(&d, off[k] + (int64_t)(NS + p) * (Hk + 1) + t2, c1 + 0.01, id, p, seed);
-                        } else if (k + 1 < K && act[h->to] == sa[k + 1]) {
-                            int ts = t + w, t2;
-                            double c2;
-                            if (dur[k] > 0) {
-                                c2 = c1 + fabs((double)ts - (R[k] + dur[k])) + 0.01;
-                                t2 = ts + h->n;
-                            } else {
-                                c2 = c1 + (m->seq[s].nframes - 1 - h->f0) + 0.01;
-                                t2 = h->n;
-                            }
-                            if (t2 <= H[k + 1])
-                                relax(&d, off[k + 1] + (int64_t)(NS + p) * (H[k + 1] + 1) + t2, c2, id, p, seed);
-                        }
-                    }
+                int nm = plan_moves(&P, k, e, t, mv);
+                for (int i = 0; i < nm; i++) {
+                    int kk = k + mv[i].next;
+                    relax(&d, off[kk] + (int64_t)(NS + mv[i].p) * (H[kk] + 1) + mv[i].t2, cst + mv[i].c, id, mv[i].p,
+                          seed);
                 }
             }
         if (!any) {
             rc = gpm_error(GPM_EDATA, "step %d ('%s', script %d:%d): no sequence of the model's kept transitions reaches "
-                                      "it from step %d ('%s'): no transition to %s leaves %s after it is entered",
+                                      "it from step %d ('%s'): no transition to %s leaves %s after it is entered%s",
                            k + 1, sc->steps[k].action, sc->steps[k].line, sc->steps[k].col, k, sc->steps[k - 1].action,
-                           sc->steps[k].action, sc->steps[k - 1].action);
+                           sc->steps[k].action, sc->steps[k - 1].action,
+                           has_loop(&P, sa[k - 1], 1) ? ", even through its loops"
+                                                       : " and it has no loop (build with --loops)");
             goto done;
         }
     }
@@ -494,8 +703,10 @@ int gpm_compose_run(const gpm_model_t *m, const gpm_compose_script_t *sc, const 
                 c->steps[kk].seq = h->to;
                 c->steps[kk].seq_first = h->f1 + 1;
                 kcur = kk;
-            } else
+            } else {
                 c->steps[kk].loops++;
+                if (usable[p] == 2) flawed[kk] = p;
+            }
             c->seam_first[c->nseams] = n;
             c->seam_path[c->nseams] = p;
             c->seam_len[c->nseams++] = h->n;
@@ -533,27 +744,45 @@ int gpm_compose_run(const gpm_model_t *m, const gpm_compose_script_t *sc, const 
     }
     if ((rc = gpm_feature_decode(&m->layout, m->skel, &Rm, 0, total, &m->seq[s0].origin, &c->clip)) < 0) goto done;
     if (o->foot_fix) {
-        gpm_feet_t feet;
         gpm_contact_opts_t co;
         gpm_footplant_opts_t fo;
         gpm_footplant_stats_t fs;
-        double floor[GPM_CONTACT_MAX_POINTS];
         gpm_contact_opts_init(&co);
         gpm_footplant_opts_init(&fo);
-        if ((rc = gpm_export_feet(m, o->feet, &co, &feet, floor)) < 0) goto done;
         if (feet.nfeet == 0)
             gpm_log(GPM_LOG_WARN, "compose: no foot joints found by name (foot, ankle), so no foot cleanup; "
                                   "--feet names them");
         else {
-            if ((rc = gpm_footplant_fix(c->clip, &feet, floor, &co, &fo, &fs)) < 0) goto done;
+            /* where the cleanup moved an ankle furthest: the frame, for the summary and report */
+            double *before = NULL, *after = NULL;
+            if ((rc = gpm_contact_track(c->clip, &feet, &before)) < 0) goto done;
+            if ((rc = gpm_footplant_fix(c->clip, &feet, floor, &co, &fo, &fs)) < 0 ||
+                (rc = gpm_contact_track(c->clip, &feet, &after)) < 0) {
+                free(before);
+                goto done;
+            }
             c->foot_frames = fs.frames_locked;
             c->foot_shift_mm = fs.max_shift * gpm_contact_unit(c->clip->skel) * 1000;
+            double best2 = -1;
+            for (int t = 0; t < total; t++)
+                for (int q = 0; q < feet.npoints; q += 2) { /* the ankles */
+                    const double *a = before + ((size_t)t * (size_t)feet.npoints + (size_t)q) * 3,
+                                 *b = after + ((size_t)t * (size_t)feet.npoints + (size_t)q) * 3;
+                    double d2 = (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]);
+                    if (d2 > best2) best2 = d2, c->foot_shift_frame = t;
+                }
+            free(before);
+            free(after);
         }
     }
 
     /* requested times and notes */
     double req = 0;
     c->max_start_error = 0;
+    if (dropped.l && !(c->loops_dropped = gpm_strdup(dropped.s))) {
+        rc = GPM_ENOMEM;
+        goto done;
+    }
     for (int k = 0; k < K; k++) {
         gpm_compose_result_t *S = &c->steps[k];
         double start = S->first * ft;
@@ -561,11 +790,14 @@ int gpm_compose_run(const gpm_model_t *m, const gpm_compose_script_t *sc, const 
         S->req_start = req;
         double err = start - req;
         if (k > 0 && fabs(err) > c->max_start_error) c->max_start_error = fabs(err);
-        int has_loop = 0;
-        for (int p = 0; p < NP && !has_loop; p++) has_loop = act[hop[p].from] == sa[k] && act[hop[p].to] == sa[k];
         if (dur[k] < 0) {
             int s = S->seq, n = s >= 0 ? m->seq[s].nframes : 0;
-            if (S->seq_last >= n - 1)
+            if (S->loops > 0)
+                snprintf(S->note, sizeof S->note, "played its %d-frame clip from frame %d, looped back %d time%s and "
+                         "left at frame %d: the transition to %s leaves before the one from %s enters",
+                         n, S->seq_first + 1, S->loops, S->loops > 1 ? "s" : "", S->seq_last + 1,
+                         k + 1 < K ? sc->steps[k + 1].action : "?", k > 0 ? sc->steps[k - 1].action : "?");
+            else if (S->seq_last >= n - 1)
                 snprintf(S->note, sizeof S->note, "played once to the end of its clip (frames %d-%d of %d)",
                          S->seq_first + 1, S->seq_last + 1, n);
             else
@@ -573,26 +805,85 @@ int gpm_compose_run(const gpm_model_t *m, const gpm_compose_script_t *sc, const 
                          "played frames %d-%d of its %d-frame clip: the latest transition to %s leaves there",
                          S->seq_first + 1, S->seq_last + 1, n, k + 1 < K ? sc->steps[k + 1].action : "?");
         }
-        if (k > 0 && fabs(err) > 0.5) {
+        if (flawed[k] >= 0) {
+            char pn[256] = "?";
+            if (gpm_export_clip_name(m, flawed[k], pn, sizeof pn) == 0 && strlen(pn) > 4) pn[strlen(pn) - 4] = '\0';
             size_t l = strlen(S->note);
-            snprintf(S->note + l, sizeof S->note - l, "%sstarts %.2f s %s: no switch point from %s to %s nearer",
-                     l ? "; " : "", fabs(err), err > 0 ? "late" : "early", sc->steps[k - 1].action, sc->steps[k].action);
-            int had_loop = 0;
-            for (int p = 0; p < NP && !had_loop; p++)
-                had_loop = act[hop[p].from] == sa[k - 1] && act[hop[p].to] == sa[k - 1];
-            if (!had_loop && dur[k - 1] > 0) {
+            snprintf(S->note + l, sizeof S->note - l, "%splays loop %s, which fails eval's checks: the script has no "
+                     "other way", l ? "; " : "", pn);
+        }
+        if (k > 0 && fabs(err) > 0.5 + 1e-9) {
+            /* why: the times at which the step before could switch, from where it was entered */
+            const int kp = k - 1, Hp = H[kp];
+            int64_t eid = -1;
+            for (int i = 0; i < nchain && eid < 0; i++) {
+                int kk;
+                STEP_OF(chain[i], kk);
+                if (kk == kp) eid = chain[i] - off[kp];
+            }
+            int e0 = (int)(eid / (Hp + 1)), t0 = (int)(eid % (Hp + 1));
+            int ns = switch_times(&P, kp, e0, t0, mv, reach, swt);
+            const int base = c->steps[kp].first + c->steps[kp].trans_frames - t0; /* output frame of axis time 0 */
+            const double from = c->steps[kp].first * ft, want = req - from;
+            int near = 0;
+            for (int i = 0; i < ns; i++) near |= fabs((base + swt[i]) * ft - req) <= 0.5 + 1e-9;
+            size_t l = strlen(S->note);
+            l += (size_t)snprintf(S->note + l, sizeof S->note - l, "%sstarts %.2f s %s: ", l ? "; " : "", fabs(err),
+                                  err > 0 ? "late" : "early");
+            if (l >= sizeof S->note) l = sizeof S->note - 1;
+            if (near)
+                snprintf(S->note + l, sizeof S->note - l, "a switch nearer its time would put a later step further off");
+            else if (dur[kp] > 0 && ns > 0 && (base + swt[0]) * ft > req)
+                snprintf(S->note + l, sizeof S->note - l,
+                         "step %d (%s, %.2f-%.2f s) is shorter than the model's shortest switch interval there: "
+                         "its first switch to %s starts %.2f s after the step starts", k, sc->steps[kp].action, from,
+                         from + want, sc->steps[k].action, (base + swt[0]) * ft - from);
+            else {
+                /* the switch times around the requested one, two runs before and two after (a run:
+                 * consecutive frames, as a first step that may start anywhere has) */
+                gpm_str_t t = GPM_STR_INIT;
+                int nr = 0, rlo = -1;
+                for (int i = 0; i < ns; i++) {
+                    if (nr > 0 && swt[i] == run[2 * nr - 1] + 1) {
+                        run[2 * nr - 1] = swt[i];
+                        continue;
+                    }
+                    run[2 * nr] = run[2 * nr + 1] = swt[i];
+                    nr++;
+                }
+                for (int r = 0; r < nr; r++)
+                    if ((base + run[2 * r]) * ft <= req) rlo = r;
+                int i0 = rlo - 1 < 0 ? 0 : rlo - 1, i1 = rlo + 2 >= nr ? nr - 1 : rlo + 2;
+                for (int r = i0; r <= i1; r++) {
+                    if (run[2 * r + 1] > run[2 * r] &&
+                        gpm_str_printf(&t, "%s%.2f-%.2f", t.l ? ", " : "", (base + run[2 * r]) * ft,
+                                       (base + run[2 * r + 1]) * ft) < 0)
+                        break;
+                    if (run[2 * r + 1] == run[2 * r] &&
+                        gpm_str_printf(&t, "%s%.2f", t.l ? ", " : "", (base + run[2 * r]) * ft) < 0)
+                        break;
+                }
+                snprintf(S->note + l, sizeof S->note - l, "%s (from %.2f s) switches to %s only at %s%s s, none within "
+                         "0.5 s of %.2f s", sc->steps[kp].action, from, sc->steps[k].action, i0 > 0 ? "..., " : "",
+                         t.s ? t.s : "-", req);
+                gpm_str_free(&t);
+            }
+            if (!has_loop(&P, sa[kp], 1) && dur[kp] > 0) {
                 l = strlen(S->note);
                 snprintf(S->note + l, sizeof S->note - l, " (the model has no %s loop: build with --loops)",
-                         sc->steps[k - 1].action);
+                         sc->steps[kp].action);
+            } else if (!has_loop(&P, sa[kp], 0) && dur[kp] > 0) {
+                l = strlen(S->note);
+                snprintf(S->note + l, sizeof S->note - l, " (its loops fail eval's checks: --any-loop plays them)");
             }
         }
         if (k == K - 1 && dur[k] > 0) {
             double end_err = (S->first + S->nframes) * ft - (req + dur[k] * ft);
-            if (fabs(end_err) > 0.5) {
+            if (fabs(end_err) > 0.5 + 1e-9) {
                 size_t l = strlen(S->note);
                 snprintf(S->note + l, sizeof S->note - l, "%sends %.2f s %s%s", l ? "; " : "", fabs(end_err),
                          end_err > 0 ? "late" : "early",
-                         end_err < 0 && !has_loop ? ": its clip runs out and the model has no loop for it (--loops)" : "");
+                         end_err < 0 && !has_loop(&P, sa[k], 0) ? ": its clip runs out and the model plays no loop for it" : "");
             }
         }
     }
@@ -617,6 +908,13 @@ done:
     free(H);
     free(off);
     free(hop);
+    free(usable);
+    free(flawed);
+    free(mv);
+    free(reach);
+    free(swt);
+    free(run);
+    gpm_str_free(&dropped);
     return rc;
 }
 
@@ -653,14 +951,40 @@ int gpm_compose_tsv(const gpm_compose_t *c, const gpm_model_t *m, gpm_str_t *out
     return 0;
 }
 
-int gpm_compose_summary(const gpm_compose_t *c, gpm_str_t *out)
+/* The played path holding output frame t, else -1. */
+static int seam_at(const gpm_compose_t *c, int t)
 {
-    int loops = 0;
+    for (int j = 0; j < c->nseams; j++)
+        if (t >= c->seam_first[j] && t < c->seam_first[j] + c->seam_len[j]) return j;
+    return -1;
+}
+
+int gpm_compose_summary(const gpm_compose_t *c, const gpm_model_t *m, gpm_str_t *out)
+{
+    int loops = 0, rc;
     for (int k = 0; k < c->nsteps; k++) loops += c->steps[k].loops;
-    return gpm_str_printf(out, "%d steps, %.2f s (%d frames at %g fps), %d transitions of which %d loops, "
-                               "largest start error %.2f s, feet held in %d frames (moved up to %.1f mm)",
-                          c->nsteps, c->clip->nframes * c->frame_time, c->clip->nframes, 1 / c->frame_time,
-                          c->nseams, loops, c->max_start_error, c->foot_frames, c->foot_shift_mm);
+    if ((rc = gpm_str_printf(out, "%d steps, %.2f s (%d frames at %g fps), %d transitions of which %d loops, "
+                                  "largest start error %.2f s, feet held in %d frames",
+                             c->nsteps, c->clip->nframes * c->frame_time, c->clip->nframes, 1 / c->frame_time,
+                             c->nseams, loops, c->max_start_error, c->foot_frames)) < 0)
+        return rc;
+    if (c->foot_frames > 0) {
+        /* the correction is how far the played motion would have slid a planted foot (a blend
+         * mixes two poses whose feet stand apart): the cleanup holds the foot there instead */
+        int j = seam_at(c, c->foot_shift_frame);
+        char pn[256] = "";
+        if (j >= 0 && gpm_export_clip_name(m, c->seam_path[j], pn, sizeof pn) == 0 && strlen(pn) > 4)
+            pn[strlen(pn) - 4] = '\0';
+        if ((rc = gpm_str_printf(out, " (the largest correction %.1f mm, at %.2f s%s%s: the motion there slid a "
+                                      "planted foot that far)",
+                                 c->foot_shift_mm, c->foot_shift_frame * c->frame_time, pn[0] ? ", in " : "", pn)) < 0)
+            return rc;
+    }
+    if (c->loops_dropped &&
+        (rc = gpm_str_printf(out, ", loops failing eval's checks (played only where nothing else plays the script): %s",
+                                 c->loops_dropped)) < 0)
+        return rc;
+    return 0;
 }
 
 void gpm_compose_windows_free(gpm_compose_window_t *win, int n)

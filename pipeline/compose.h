@@ -17,16 +17,22 @@
  * end). Requested starts: the first step at 0; a step after one with a duration d at the previous
  * requested start + d; a step after an open one (no duration) at the time that step actually
  * ended, so an open step sets the schedule from there on. The plan minimises, over every choice
- * of start sequence, loop and switch, the sum of |achieved - requested| starts (and half the last
- * step's miss of its requested end: a start is what a script is about), plus for each open step
- * the frames of its sequence it
- * leaves unplayed (an open step plays once, without loops, to the end of its clip or as far as
- * the latest transition to the next step allows), plus 0.01 frame per transition (fewer seams
- * win a tie). Exact dynamic programming over (step, entry point, time); remaining ties go to a
- * hash of the seed and the choice, so --seed picks among equal choices and the same script gives
- * the same clip. The rows are decoded as one sequence (gpm_feature_decode), so the root trajectory
- * (heading and position) is continuous through every seam; then planted feet are held through
- * every seam by the same foot cleanup export gives each transition clip (footplant.h). */
+ * of start sequence, loop and switch, the sum of the start costs, |achieved - requested| frames
+ * plus 100 per frame beyond 0.5 s (so every step starts within 0.5 s of its time whenever some
+ * plan can; a start still further off gets a note saying why: the switch times the step before
+ * offers from where it was entered, or that it is shorter than the model's shortest switch interval
+ * there), and half the last step's miss of its requested end, plus for each open step the frames of
+ * its sequence it leaves unplayed (an open step plays once, to the end of its clip or as far as
+ * the latest transition to the next step allows; it loops, at a cost above any of those, only when
+ * the transition out of its clip leaves before the one into it enters, as a return such as
+ * walk / jump / walk may need), plus 0.01 frame per transition (fewer seams win a tie). Only the
+ * loops whose own clip (as export writes it) passes eval's seam, smoothness, foot and floor checks
+ * are played (loop_check). Exact dynamic programming over (step, entry point, time); remaining
+ * ties go to a hash of the seed and the choice, so --seed picks among equal choices and the
+ * same script gives the same clip. The rows are decoded as one sequence (gpm_feature_decode), so the root trajectory
+ * (heading and position) is continuous through every seam, before any contact is found; then
+ * planted feet are held through every seam by the same foot cleanup export gives each
+ * transition clip (footplant.h). */
 #ifndef GPM_COMPOSE_H
 #define GPM_COMPOSE_H
 
@@ -58,6 +64,8 @@ typedef struct {
     int foot_fix;            /* hold planted feet through the whole clip, as export does for every
                               * transition clip (footplant.h; floor from the model's sources) [1] */
     const char *feet;        /* foot joints (contact.h spec), NULL = by name [NULL] */
+    int loop_check;          /* play only the loops whose own clip (as export writes it) passes eval's
+                              * seam, smoothness, foot and floor checks [1] */
 } gpm_compose_opts_t;
 
 void gpm_compose_opts_init(gpm_compose_opts_t *o);
@@ -72,7 +80,7 @@ typedef struct {
     int seq, seq_first, seq_last; /* the sequence the step enters (or starts in), its frame there and
                                    * the last frame played before the step's switch (0-based) */
     double req_start, req_seconds; /* seconds; req_seconds < 0 for an open step */
-    char note[256];          /* why a step is off its time, or what an open step played */
+    char note[512];          /* why a step is off its time, or what an open step played */
 } gpm_compose_result_t;
 
 typedef struct {
@@ -87,6 +95,8 @@ typedef struct {
     double max_start_error;      /* seconds, over the steps after the first */
     int foot_frames;             /* frames in which the foot cleanup held a foot (0: none or off) */
     double foot_shift_mm;        /* its largest ankle correction */
+    int foot_shift_frame;        /* the output frame (0-based) of that correction */
+    char *loops_dropped;         /* owned, NULL for none: the loops not played, "walk-walk-1 (smooth), ..." */
 } gpm_compose_t;
 
 /* Compose the script from m (stage REFIT, with skeleton and layout). Refuses before composing
@@ -106,8 +116,9 @@ void gpm_compose_destroy(gpm_compose_t *c);
  * .bvh, "-" for the first step; paths every path played in the step, the transition into it first,
  * as FIRST:FRAMES:NAME, comma-separated, FIRST 1-based, "-" for none). 0 or GPM_ENOMEM. */
 int gpm_compose_tsv(const gpm_compose_t *c, const gpm_model_t *m, gpm_str_t *out) GPM_RESULT_USED;
-/* One summary line (no newline): steps, duration, transitions and loops, the largest start error. */
-int gpm_compose_summary(const gpm_compose_t *c, gpm_str_t *out) GPM_RESULT_USED;
+/* One summary line (no newline): steps, duration, transitions and loops, the largest start error,
+ * the foot cleanup's largest correction and where (m names the path), the loops not played. */
+int gpm_compose_summary(const gpm_compose_t *c, const gpm_model_t *m, gpm_str_t *out) GPM_RESULT_USED;
 
 /* A composed clip (as read back from its BVH) cut at its seams, for gpmgm eval: one window per
  * path the timing report at tsv_path lists (its `paths` column), from the end of the path before

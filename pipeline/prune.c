@@ -1,6 +1,7 @@
 /* prune.c: the prune stage (pipeline.h) over the ranking of src/path_rank.c. The action pair of a
  * path is that of its sequences (labels in first-seen order); the kept paths are ordered by (from,
- * to, cost, start node, end node) and re-ranked from 0 within each (from, to). Then, unless
+ * to, cost, start node, end node) and ranked from 0 by cost within each action pair (the clip names;
+ * loops are kept per clip, see below). Then, unless
  * keep_candidates, the candidates no kept path runs through are dropped: after interpolate the
  * candidates' poses are nearly all of the model file, and no later stage reads an unused one. The
  * kept candidates stay in their order, so node ids remain rows of the augmented set [X; the (kept)
@@ -116,9 +117,9 @@ static int cmp_kref(const void *pa, const void *pb)
 
 int gpm_stage_prune(gpm_model_t *m, const gpm_pipeline_opts_t *o)
 {
-    int rc, *act = NULL;
+    int rc, *act = NULL, nloops = 0;
     gpm_prune_item_t *items = NULL;
-    size_t *keep = NULL, nkeep = 0;
+    size_t *keep = NULL, nkeep = 0, *map = NULL;
     kref_t *r = NULL;
     gpm_model_path_t *kept = NULL;
     unsigned char *used = NULL;
@@ -132,7 +133,8 @@ int gpm_stage_prune(gpm_model_t *m, const gpm_pipeline_opts_t *o)
     act = gpm_malloc((size_t)m->nseq + 1, sizeof(int));
     items = gpm_malloc(n + 1, sizeof *items);
     used = gpm_calloc(n + 1, 1);
-    if (!act || !items || !used) goto done;
+    map = gpm_malloc(n + 1, sizeof *map);
+    if (!act || !items || !used || !map) goto done;
     if ((rc = gpm_model_seq_actions(m, act)) < 0) goto done;
     for (size_t k = 0; k < n; k++) {
         const gpm_model_path_t *P = &m->paths[k];
@@ -140,9 +142,54 @@ int gpm_stage_prune(gpm_model_t *m, const gpm_pipeline_opts_t *o)
             rc = gpm_error(GPM_EDATA, "prune: path %zu joins sequences %d and %d of %d", k, P->from, P->to, m->nseq);
             goto done;
         }
-        items[k] = (gpm_prune_item_t){act[P->from], act[P->to], path_start(P), path_end(P), P->cost};
+        /* loops (--loops) are kept per clip, and as many as the clip's loop end points
+         * (--max-per-pair): a clip entered after its last switch out leaves goes on only through a
+         * loop of its own, and compose plays only the loops eval passes */
+        int a = act[P->from], b = act[P->to];
+        if (P->from == P->to) a = b = m->nseq + P->from, nloops++;
+        items[k] = (gpm_prune_item_t){a, b, path_start(P), path_end(P), P->cost};
     }
-    if ((rc = gpm_prune_select(items, n, &o->prune, &keep, &nkeep)) < 0) goto done;
+    if (nloops == 0 && (rc = gpm_prune_select(items, n, &o->prune, &keep, &nkeep)) < 0) goto done;
+    if (nloops > 0) { /* the switches with N^p per action pair, the loops with the clip's count */
+        gpm_prune_opts_t lo = o->prune;
+        size_t *k2 = NULL, nk2 = 0, nsw = 0;
+        gpm_prune_item_t *li = gpm_malloc(n + 1, sizeof *li);
+        size_t *lmap = gpm_malloc(n + 1, sizeof *lmap);
+        rc = GPM_ENOMEM;
+        if (!li || !lmap) {
+            free(li);
+            free(lmap);
+            goto done;
+        }
+        for (size_t k = 0, nl = 0; k < n; k++) {
+            int loop = m->paths[k].from == m->paths[k].to;
+            if (loop) li[nl] = items[k], lmap[nl++] = k;
+            else items[nsw] = items[k], map[nsw++] = k;
+        }
+        if (lo.per_pair < o->endpoints.max_per_pair) lo.per_pair = o->endpoints.max_per_pair;
+        if ((rc = gpm_prune_select(items, nsw, &o->prune, &keep, &nkeep)) < 0 ||
+            (rc = gpm_prune_select(li, (size_t)nloops, &lo, &k2, &nk2)) < 0) {
+            free(li);
+            free(lmap);
+            free(k2);
+            goto done;
+        }
+        size_t *all = gpm_realloc(keep, nkeep + nk2 + 1, sizeof *all);
+        if (!all) {
+            rc = GPM_ENOMEM;
+            free(li);
+            free(lmap);
+            free(k2);
+            goto done;
+        }
+        keep = all;
+        for (size_t k = 0; k < nkeep; k++) keep[k] = map[keep[k]];
+        for (size_t k = 0; k < nk2; k++) keep[nkeep + k] = lmap[k2[k]];
+        nkeep += nk2;
+        free(li);
+        free(lmap);
+        free(k2);
+    }
     rc = GPM_ENOMEM;
     r = gpm_malloc(nkeep + 1, sizeof *r);
     kept = gpm_malloc(nkeep + 1, sizeof *kept);
@@ -152,8 +199,14 @@ int gpm_stage_prune(gpm_model_t *m, const gpm_pipeline_opts_t *o)
     for (size_t k = 0; k < nkeep; k++) {
         kept[k] = m->paths[r[k].idx];
         used[r[k].idx] = 1;
-        kept[k].rank = (k > 0 && kept[k].from == kept[k - 1].from && kept[k].to == kept[k - 1].to)
-                           ? kept[k - 1].rank + 1 : 0;
+    }
+    /* ranks by cost within each action pair (the clip names), over every sequence of the two
+     * actions: ranks within a sequence pair alone gave two paths of one pair the same name */
+    for (size_t k = 0; k < nkeep; k++) {
+        kept[k].rank = 0;
+        for (size_t j = 0; j < nkeep; j++)
+            kept[k].rank += j != k && act[kept[j].from] == act[kept[k].from] && act[kept[j].to] == act[kept[k].to] &&
+                            (kept[j].cost < kept[k].cost || (kept[j].cost == kept[k].cost && j < k));
     }
     if (!o->prune.keep_candidates && (rc = renum_build(m, kept, nkeep, &rn)) < 0) goto done;
     for (size_t k = 0; k < n; k++)
@@ -179,6 +232,7 @@ done:
     free(items);
     free(used);
     free(keep);
+    free(map);
     free(r);
     free(kept);
     renum_free(&rn);

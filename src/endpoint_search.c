@@ -57,6 +57,9 @@ static int cmp_cand(const void *pa, const void *pb)
     const gpm_endpoint_t *a = &((const cand_t *)pa)->e, *b = &((const cand_t *)pb)->e;
     if (a->action_a != b->action_a) return a->action_a < b->action_a ? -1 : 1;
     if (a->action_b != b->action_b) return a->action_b < b->action_b ? -1 : 1;
+    /* loops are thinned and capped per sequence: each clip gets its own */
+    const cand_t *ca = pa, *cb = pb;
+    if (a->action_a == a->action_b && ca->sa != cb->sa) return ca->sa < cb->sa ? -1 : 1;
     if (a->cost != b->cost) return a->cost < b->cost ? -1 : 1;
     if (a->frame_i != b->frame_i) return a->frame_i < b->frame_i ? -1 : 1;
     return (a->frame_j > b->frame_j) - (a->frame_j < b->frame_j);
@@ -176,9 +179,12 @@ int gpm_endpoints_find_in(const gpm_mat_t *X, const gpm_mat_t *V, const int *act
                             ? INFINITY
                             : dist_rows(x + a, x + b, q) / mu_x + dist_rows(v + a, v + b, q) / mu_v;
                 }
+            size_t nc0 = nc;
+            int bi = -1, bj = -1;
             for (int i = 0; i < nr; i++)
                 for (int j = 0; j < ncol; j++) {
                     double g = grid[(size_t)i * (size_t)ncol + (size_t)j];
+                    if (loop && isfinite(g) && (bi < 0 || g < grid[(size_t)bi * (size_t)ncol + (size_t)bj])) bi = i, bj = j;
                     int is_min = isfinite(g);
                     for (int di = -1; di <= 1 && is_min; di++)
                         for (int dj = -1; dj <= 1; dj++) {
@@ -197,6 +203,13 @@ int gpm_endpoints_find_in(const gpm_mat_t *X, const gpm_mat_t *V, const int *act
                     if ((rc = push_cand(&c, &nc, &cap, fw)) < 0) goto fail;
                     if (!loop && (rc = push_cand(&c, &nc, &cap, bw)) < 0) goto fail;
                 }
+            /* a short clip's loop region may hold no minimum inside it: its cheapest cell then, so
+             * every clip with room for a loop has one (compose judges whether it plays) */
+            if (loop && nc == nc0 && bi >= 0) {
+                cand_t fw = {{action[r0], r0 + bi, action[c0], c0 + bj, grid[(size_t)bi * (size_t)ncol + (size_t)bj]},
+                             s, t};
+                if ((rc = push_cand(&c, &nc, &cap, fw)) < 0) goto fail;
+            }
         }
     if (nc) qsort(c, nc, sizeof(cand_t), cmp_cand);
 
@@ -205,7 +218,8 @@ int gpm_endpoints_find_in(const gpm_mat_t *X, const gpm_mat_t *V, const int *act
     size_t nk = 0;
     for (size_t k = 0; k < nc;) {
         size_t g0 = nk, end = k;
-        while (end < nc && c[end].e.action_a == c[k].e.action_a && c[end].e.action_b == c[k].e.action_b)
+        while (end < nc && c[end].e.action_a == c[k].e.action_a && c[end].e.action_b == c[k].e.action_b &&
+               (c[k].e.action_a != c[k].e.action_b || c[end].sa == c[k].sa))
             end++;
         for (; k < end; k++) {
             if (opt->max_per_pair > 0 && nk - g0 >= (size_t)opt->max_per_pair) continue;

@@ -17,8 +17,11 @@
  * Loops (loop_gap > 0): also, within each sequence of n frames, the local minima of c over the
  * frame pairs (i, j) with i - j >= loop_gap (leave at i, enter the same clip loop_gap or more
  * frames earlier), i in the clip's last third (3i >= 2n) and j in its first (3j < n), each
- * minimum's 8 neighbours inside that region, so that the region's edge makes none; an ordered
- * pair a -> a, thinned and capped as the others. Such a pair plays its clip again, as a classic
+ * minimum's 8 neighbours inside that region, so that the region's edge makes none (a clip whose
+ * region holds no such minimum gets the region's cheapest cell instead); an ordered
+ * pair a -> a, thinned and capped as the others but per sequence (each clip of a gets up to
+ * max_per_pair loops: a clip entered after the last switch out of it leaves can only go on through
+ * a loop of its own). Such a pair plays its clip again, as a classic
  * motion graph's loop does; leaving late and entering early, one loop replays at least the clip's
  * middle third, and a clip entered anywhere before its last third can loop. */
 #ifndef GPM_ENDPOINT_SEARCH_H
@@ -58,7 +61,8 @@ int gpm_endpoints_means(const gpm_mat_t *X, const gpm_mat_t *V, double *mu_x, do
  * of each row, constant inside a sequence. seq_begin[0..n_seq]: sequence s is rows
  * [seq_begin[s], seq_begin[s+1]), with seq_begin[0] = 0, increasing, seq_begin[n_seq] = N.
  * On success *out is a new array of *n_out end points (free with free()), ordered by
- * (action_a, action_b), then (cost, frame_i, frame_j). Returns 0 or a negative code: GPM_EUSAGE
+ * (action_a, action_b), then (cost, frame_i, frame_j) (loops: by sequence before cost).
+ * Returns 0 or a negative code: GPM_EUSAGE
  * for bad arguments, GPM_EDATA for non-finite values, inconsistent actions or zero mean norms,
  * GPM_ENOMEM. */
 int gpm_endpoints_find(const gpm_mat_t *X, const gpm_mat_t *V, const int *action,

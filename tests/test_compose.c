@@ -14,9 +14,9 @@
 #include "compose.h"
 #include "fixture.h"
 
-/* walk (120 frames) and jog (120 frames) with cuts: walk 60 -> jog 30, jog 90 -> walk 20, and
- * loops walk 100 -> walk 40, jog 110 -> jog 35 (each a 2-frame path). */
-static gpm_model_t *model(int with_loops)
+/* walk (120 frames) and jog (120 frames) with cuts: walk 60 -> jog 30 (jog 100 when late_entry),
+ * jog 90 -> walk 20, and loops walk 100 -> walk 40, jog 110 -> jog 35 (each a 2-frame path). */
+static gpm_model_t *model_at(int with_loops, int late_entry)
 {
     gpm_clip_t *c[2] = {fx_synth(GPM_SYNTH_WALK, 4, 1), fx_synth(GPM_SYNTH_JOG, 4, 2)};
     const char *acts[2] = {"walk", "jog"};
@@ -28,7 +28,8 @@ static gpm_model_t *model(int with_loops)
     m->refit.nbase = m->Y.rows;
     assert_int_equal(gpm_mat_dup(&m->refit.Y, &m->Y), 0);
     assert_int_equal(gpm_mat_dup(&m->refit.X, &m->X), 0);
-    static const int cut[4][4] = {{0, 60, 1, 30}, {1, 90, 0, 20}, {0, 100, 0, 40}, {1, 110, 1, 35}};
+    int cut[4][4] = {{0, 60, 1, 30}, {1, 90, 0, 20}, {0, 100, 0, 40}, {1, 110, 1, 35}};
+    if (late_entry) cut[0][3] = 100;
     m->npaths = with_loops ? 4 : 2;
     m->paths = calloc(4, sizeof *m->paths);
     for (int p = 0; p < m->npaths; p++) {
@@ -45,13 +46,18 @@ static gpm_model_t *model(int with_loops)
     return m;
 }
 
-static gpm_compose_t *run(const gpm_model_t *m, const char *script, unsigned long seed)
+static gpm_model_t *model(int with_loops) { return model_at(with_loops, 0); }
+
+/* The constructed loops are 2-frame cuts, which eval's smoothness check fails: the timing tests
+ * play them anyway (loop_check off) unless check is set. */
+static gpm_compose_t *run_check(const gpm_model_t *m, const char *script, unsigned long seed, int check)
 {
     gpm_compose_script_t *s = NULL;
     gpm_compose_t *c = NULL;
     gpm_compose_opts_t o;
     gpm_compose_opts_init(&o);
     o.seed = seed;
+    o.loop_check = check;
     assert_int_equal(gpm_compose_script_parse("t", script, &s), 0);
     int rc = gpm_compose_run(m, s, &o, &c);
     gpm_compose_script_destroy(s);
@@ -60,6 +66,11 @@ static gpm_compose_t *run(const gpm_model_t *m, const char *script, unsigned lon
         return NULL;
     }
     return c;
+}
+
+static gpm_compose_t *run(const gpm_model_t *m, const char *script, unsigned long seed)
+{
+    return run_check(m, script, seed, 0);
 }
 
 static void test_script_parse(void **state)
@@ -198,12 +209,78 @@ static void test_timing(void **state)
     gpm_model_destroy(&m);
 }
 
+/* Why a step starts off its time; a step within 0.5 s whenever some plan can; an open step that
+ * loops to reach its only exit; loops that fail eval's checks are not played. */
+static void test_timing_why(void **state)
+{
+    (void)state;
+    gpm_model_t *m = model(1);
+    /* jog entered at its frame 31 leaves only at 90 (or 76 frames later through its loop), so a
+     * jog step lasts at least 2 + 59 frames = 2.03 s: a 1 s step cannot be played. Rather than
+     * start walk 1.03 s late, the plan ends the first walk 0.5 s early (walk from frame 46 to 60:
+     * 75 frames) and starts the last walk 0.53 s late, and says why */
+    gpm_compose_t *c = run(m, "walk 3s, jog 1s, walk", 1);
+    assert_non_null(c);
+    assert_int_equal(c->steps[1].first, 75);
+    assert_string_equal(c->steps[1].note, "");
+    assert_int_equal(c->steps[2].first, 75 + 61);
+    assert_non_null(strstr(c->steps[2].note, "starts 0.53 s late: step 2 (jog, 2.50-4.00 s) is shorter than the "
+                                             "model's shortest switch interval there: its first switch to walk starts "
+                                             "2.03 s after the step starts"));
+    gpm_compose_destroy(c);
+    /* jog 3.5 s: from its entry jog switches to walk 2.03 s after the step starts, or through its
+     * loop (110 -> 35: 76 frames) 2.53 s later; 3.5 s lies between, over 0.5 s from each. The plan
+     * starts the jog 0.5 s early (walk 75 frames) and the last walk 0.57 s late, and lists them */
+    c = run(m, "walk 3s, jog 3.5s, walk", 1);
+    assert_non_null(c);
+    assert_int_equal(c->steps[1].first, 75);
+    assert_int_equal(c->steps[1].loops, 1);
+    assert_int_equal(c->steps[2].first, 75 + 61 + 76);
+    assert_non_null(strstr(c->steps[2].note, "starts 0.57 s late: jog (from 2.50 s) switches to walk only at 4.53, "
+                                             "7.07, 9.60 s, none within 0.5 s of 6.50 s"));
+    gpm_compose_destroy(c);
+    /* with the loops judged by eval, the cuts fail its checks: a 5 s walk would need its loop, but
+     * a flawed loop plays only where the script cannot be played otherwise, so walk ends early */
+    c = run_check(m, "walk 5s, jog", 1, 1);
+    assert_non_null(c);
+    assert_int_equal(c->steps[0].loops, 0);
+    assert_non_null(c->loops_dropped);
+    assert_non_null(strstr(c->loops_dropped, "walk-walk-1 ("));
+    assert_non_null(strstr(c->steps[1].note, "its loops fail eval's checks"));
+    gpm_compose_destroy(c);
+    gpm_model_destroy(&m);
+
+    /* jog entered at 101, after its only exit (90): the open step loops (110 -> 35) to reach it */
+    m = model_at(1, 1);
+    c = run(m, "walk 1s, jog, walk", 1);
+    assert_non_null(c);
+    assert_int_equal(c->steps[1].loops, 1);
+    assert_int_equal(c->steps[1].nframes, 2 + (110 - 101) + 2 + (90 - 36));
+    assert_non_null(strstr(c->steps[1].note, "looped back 1 time and left at frame 91"));
+    gpm_compose_destroy(c);
+    /* a loop that fails eval's checks still plays where nothing else plays the script, and says so */
+    c = run_check(m, "walk 1s, jog, walk", 1, 1);
+    assert_non_null(c);
+    assert_int_equal(c->steps[1].loops, 1);
+    assert_non_null(strstr(c->steps[1].note, "plays loop jog-jog-1, which fails eval's checks: the script has no other way"));
+    gpm_compose_destroy(c);
+    gpm_model_destroy(&m);
+    m = model_at(0, 1);
+    gpm_compose_script_t *s = NULL;
+    assert_int_equal(gpm_compose_script_parse("t", "walk 1s, jog, walk", &s), 0);
+    assert_int_equal(gpm_compose_run(m, s, NULL, &c), GPM_EDATA);
+    assert_non_null(strstr(gpm_last_error(), "and it has no loop (build with --loops)"));
+    gpm_compose_script_destroy(s);
+    gpm_model_destroy(&m);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_script_parse),
         cmocka_unit_test(test_refusals),
         cmocka_unit_test(test_timing),
+        cmocka_unit_test(test_timing_why),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -832,13 +832,14 @@ static void test_prune_stage(void **state)
     assert_int_equal(gpm_stage_prune(m, &o), GPM_EUSAGE); /* already pruned */
     gpm_model_destroy(&m);
 
-    /* N^p = 3: walk -> jog keeps 0.5 (2->3), 0.8 and 1.0 (both 0->1, ranks 0 and 1);
-     * jog -> walk keeps 1.5 (3->0), 4 (1->0), 5 (1->2); ordered by (from, to, cost) */
+    /* N^p = 3: walk -> jog keeps 0.5 (2->3), 0.8 and 1.0 (both 0->1);
+     * jog -> walk keeps 1.5 (3->0), 4 (1->0), 5 (1->2); ordered by (from, to, cost), ranked by
+     * cost within each action pair (so no two get one clip name) */
     m = prune_model();
     o.prune.per_pair = 3;
     assert_int_equal(gpm_stage_prune(m, &o), 0);
     assert_int_equal(m->npaths, 6);
-    const int from[6] = {0, 0, 1, 1, 2, 3}, to[6] = {1, 1, 0, 2, 3, 0}, rank[6] = {0, 1, 0, 0, 0, 0};
+    const int from[6] = {0, 0, 1, 1, 2, 3}, to[6] = {1, 1, 0, 2, 3, 0}, rank[6] = {1, 2, 1, 2, 0, 0};
     const double cost[6] = {0.8, 1.0, 4.0, 5.0, 0.5, 1.5};
     for (int k = 0; k < 6; k++) {
         assert_int_equal(m->paths[k].from, from[k]);
@@ -854,7 +855,7 @@ static void test_prune_stage(void **state)
     o.prune.per_pair = 10;
     assert_int_equal(gpm_stage_prune(m, &o), 0);
     assert_int_equal(m->npaths, 8);
-    assert_int_equal(m->paths[2].rank, 2); /* 0 -> 1: 0.8, 1.0, 3.0 */
+    assert_int_equal(m->paths[2].rank, 4); /* walk -> jog: 0.5, 0.8, 1.0, 2.0 (2 -> 1), then 3.0 */
     assert_true(m->paths[2].cost == 3.0);
     assert_int_equal(m->ncandidates, 8); /* all but c3 (empty) and c9 (on no path) */
     expect_roundtrip(m);

@@ -36,14 +36,17 @@ static void usage(FILE *fp)
             "      --max-seconds S     refuse scripts asking for more than S seconds [%g]\n"
             "      --no-foot-fix       do not hold planted feet (export's foot cleanup) [%s]\n"
             "      --feet SPEC         foot joints, \"ANKLE[+TOE],ANKLE[+TOE]\" [%s]\n"
+            "      --any-loop          also play loops whose own clip fails eval's seam, smoothness,\n"
+            "                          foot or floor check [%s]\n"
             "  -o, --output FILE       the clip (.bvh); the report goes beside it as .tsv (required)\n"
             "      --seed N            picks among equally good choices [%lu]\n"
             "  -v, --verbose / -q, --quiet\n"
             "  -h, --help              this help\n",
-            d.max_seconds, d.foot_fix ? "feet held" : "off", d.feet ? d.feet : "by name", d.seed);
+            d.max_seconds, d.foot_fix ? "feet held" : "off", d.feet ? d.feet : "by name",
+            d.loop_check ? "only loops that pass" : "any", d.seed);
 }
 
-enum { O_SCRIPT = 3400, O_SCRIPT_FILE, O_MAXSEC, O_NOFOOT, O_FEET };
+enum { O_SCRIPT = 3400, O_SCRIPT_FILE, O_MAXSEC, O_NOFOOT, O_FEET, O_ANYLOOP };
 
 /* OUT.bvh -> OUT.tsv (OUT -> OUT.tsv) */
 static char *tsv_name(const char *out)
@@ -62,7 +65,7 @@ int gpm_cmd_compose(int argc, char **argv)
     static const struct option longopts[] = {
         {"script", required_argument, NULL, O_SCRIPT}, {"script-file", required_argument, NULL, O_SCRIPT_FILE},
         {"max-seconds", required_argument, NULL, O_MAXSEC}, {"no-foot-fix", no_argument, NULL, O_NOFOOT},
-        {"feet", required_argument, NULL, O_FEET}, GPM_COMMON_LONGOPTS, {NULL, 0, NULL, 0}};
+        {"feet", required_argument, NULL, O_FEET}, {"any-loop", no_argument, NULL, O_ANYLOOP}, GPM_COMMON_LONGOPTS, {NULL, 0, NULL, 0}};
     gpm_common_opts_t co;
     gpm_compose_opts_t o;
     const char *script = NULL, *script_file = NULL;
@@ -83,6 +86,7 @@ int gpm_cmd_compose(int argc, char **argv)
             break;
         case O_NOFOOT: o.foot_fix = 0; break;
         case O_FEET: o.feet = optarg; break;
+        case O_ANYLOOP: o.loop_check = 0; break;
         default: return gpm_cli_usage(CMD, "unknown option");
         }
     }
@@ -107,7 +111,7 @@ int gpm_cmd_compose(int argc, char **argv)
         goto fail;
     if ((r = gpm_model_load(argv[optind], &m)) < 0) goto fail;
     if ((r = gpm_compose_run(m, sc, &o, &res)) < 0) goto fail;
-    if ((r = gpm_compose_tsv(res, m, &tsv)) < 0 || (r = gpm_compose_summary(res, &sum)) < 0) goto fail;
+    if ((r = gpm_compose_tsv(res, m, &tsv)) < 0 || (r = gpm_compose_summary(res, m, &sum)) < 0) goto fail;
     if ((r = gpm_bvh_save(co.out, res->clip, NULL)) < 0) goto fail;
     if ((r = gpm_file_save(tpath, tsv.s, tsv.l)) < 0) {
         remove(co.out); /* no clip without its timing report */
