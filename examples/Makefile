@@ -39,13 +39,12 @@ $(OUT)/strip.svg: $(GPMGM_MODEL)
 	$(gpmgm_q)$(GPMGM) plot $< --strip $@ --path 1
 
 # Authoring: a clip composed from an action script (its timing report .tsv is written last: the
-# target), then the page showing every transition and the composed clip moving. jog / walk, the
-# walk played on through its loop: on these clips the walk -> jog transition leaves the walk where
-# its loop enters it and enters the jog after jog -> walk and the jog's loop leave it, so no third
-# step can follow (compose refuses walk / jog / walk and jog / walk / jog, naming step 3).
+# target), then the page showing every transition and the composed clip moving. jog / walk for now:
+# with the held-out-stop fit and the refit's f_D width, walk / jog / walk is refused (no jog -> walk
+# leaves the jog after walk -> jog enters it, even through the jog's loops); issue 11 wants it back.
 COMPOSE_SCRIPT ?= jog 2s, walk 4s
 author: $(OUT)/report.html
-$(OUT)/composed.tsv: $(GPMGM_MODEL)
+$(OUT)/composed.tsv: $(GPMGM_MODEL) Makefile
 	$(gpmgm_q)$(GPMGM) compose $< --script "$(COMPOSE_SCRIPT)" -o $(OUT)/composed.bvh
 $(OUT)/report.html: $(GPMGM_MODEL) $(GPMGM_INDEX) $(OUT)/composed.tsv
 	$(gpmgm_q)$(GPMGM) report $< -d $(OUT)/clips --clip $(OUT)/composed.bvh -o $@
