@@ -40,9 +40,9 @@ $(OUT)/strip.svg: $(GPMGM_MODEL)
 
 # Authoring: a clip composed from an action script (its timing report .tsv is written last: the
 # target), then the page showing every transition and the composed clip moving. Walk / jog / walk:
-# a return, which needs the jog's own loop when the walk -> jog transition enters the jog after the
-# jog -> walk one leaves it.
-COMPOSE_SCRIPT ?= walk 3s, jog 2s, walk 3s
+# a return; on these clips the walk -> jog transition enters the jog after the jog -> walk one
+# leaves it, so the jog goes on through its loop kept for that (prune), which makes it 4 s or more.
+COMPOSE_SCRIPT ?= walk 3s, jog 4s, walk 3s
 author: $(OUT)/report.html
 $(OUT)/composed.tsv: $(GPMGM_MODEL) Makefile
 	$(gpmgm_q)$(GPMGM) compose $< --script "$(COMPOSE_SCRIPT)" -o $(OUT)/composed.bvh

@@ -10,6 +10,7 @@
 
 #include <limits.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "model_lookup.h"
 
@@ -115,6 +116,52 @@ static int cmp_kref(const void *pa, const void *pb)
     return (ra->idx > rb->idx) - (ra->idx < rb->idx);
 }
 
+/* Is path a cheaper than b (cost, then start and end node, then index)? */
+static int path_before(const gpm_model_path_t *paths, int a, int b)
+{
+    const gpm_model_path_t *A = &paths[a], *B = &paths[b];
+    if (A->cost != B->cost) return A->cost < B->cost;
+    if (path_start(A) != path_start(B)) return path_start(A) < path_start(B);
+    if (path_end(A) != path_end(B)) return path_end(A) < path_end(B);
+    return a < b;
+}
+
+/* Append to keep (the switches kept so far; room for every path) the loops to keep: per clip up to
+ * cap, by cost, but first, where a kept switch enters the clip after a kept switch leaves it, the
+ * cheapest loop that leaves after the latest entry and comes back before the earliest exit: a
+ * return through that clip (walk / jog / walk) can only go on through such a loop. chosen: npaths
+ * bytes of scratch, zero on entry. */
+static void keep_loops(const gpm_model_t *m, size_t *keep, size_t *nkeep, int cap, unsigned char *chosen)
+{
+    const int N = m->X.rows;
+    const size_t nsw = *nkeep;
+    for (int s = 0; s < m->nseq; s++) {
+        const int s0 = m->seq[s].start;
+        int lastin = -1, firstout = INT_MAX, nk = 0;
+        for (size_t k = 0; k < nsw; k++) { /* frames of s: after the entry's last node, the exit's first */
+            const gpm_model_path_t *P = &m->paths[keep[k]];
+            if (P->to == s && path_end(P) < N && path_end(P) - s0 + 1 > lastin) lastin = path_end(P) - s0 + 1;
+            if (P->from == s && path_start(P) < N && path_start(P) - s0 < firstout) firstout = path_start(P) - s0;
+        }
+        for (int round = lastin > firstout ? 0 : 1; nk < cap; round++) {
+            int best = -1;
+            for (int p = 0; p < m->npaths; p++) {
+                const gpm_model_path_t *P = &m->paths[p];
+                if (P->from != s || P->to != s || chosen[p]) continue;
+                if (round == 0 && !(path_start(P) < N && path_end(P) < N && path_start(P) - s0 >= lastin &&
+                                    path_end(P) - s0 + 1 <= firstout))
+                    continue;
+                if (best < 0 || path_before(m->paths, p, best)) best = p;
+            }
+            if (best < 0 && round > 0) break;
+            if (best < 0) continue;
+            chosen[best] = 1;
+            keep[(*nkeep)++] = (size_t)best;
+            nk++;
+        }
+    }
+}
+
 int gpm_stage_prune(gpm_model_t *m, const gpm_pipeline_opts_t *o)
 {
     int rc, *act = NULL, nloops = 0;
@@ -142,53 +189,26 @@ int gpm_stage_prune(gpm_model_t *m, const gpm_pipeline_opts_t *o)
             rc = gpm_error(GPM_EDATA, "prune: path %zu joins sequences %d and %d of %d", k, P->from, P->to, m->nseq);
             goto done;
         }
-        /* loops (--loops) are kept per clip, and as many as the clip's loop end points
-         * (--max-per-pair): a clip entered after its last switch out leaves goes on only through a
-         * loop of its own, and compose plays only the loops eval passes */
-        int a = act[P->from], b = act[P->to];
-        if (P->from == P->to) a = b = m->nseq + P->from, nloops++;
-        items[k] = (gpm_prune_item_t){a, b, path_start(P), path_end(P), P->cost};
+        /* loops (--loops) are kept per clip (keep_loops) */
+        nloops += P->from == P->to;
+        items[k] = (gpm_prune_item_t){act[P->from], act[P->to], path_start(P), path_end(P), P->cost};
     }
     if (nloops == 0 && (rc = gpm_prune_select(items, n, &o->prune, &keep, &nkeep)) < 0) goto done;
-    if (nloops > 0) { /* the switches with N^p per action pair, the loops with the clip's count */
-        gpm_prune_opts_t lo = o->prune;
-        size_t *k2 = NULL, nk2 = 0, nsw = 0;
-        gpm_prune_item_t *li = gpm_malloc(n + 1, sizeof *li);
-        size_t *lmap = gpm_malloc(n + 1, sizeof *lmap);
-        rc = GPM_ENOMEM;
-        if (!li || !lmap) {
-            free(li);
-            free(lmap);
-            goto done;
-        }
-        for (size_t k = 0, nl = 0; k < n; k++) {
-            int loop = m->paths[k].from == m->paths[k].to;
-            if (loop) li[nl] = items[k], lmap[nl++] = k;
-            else items[nsw] = items[k], map[nsw++] = k;
-        }
-        if (lo.per_pair < o->endpoints.max_per_pair) lo.per_pair = o->endpoints.max_per_pair;
-        if ((rc = gpm_prune_select(items, nsw, &o->prune, &keep, &nkeep)) < 0 ||
-            (rc = gpm_prune_select(li, (size_t)nloops, &lo, &k2, &nk2)) < 0) {
-            free(li);
-            free(lmap);
-            free(k2);
-            goto done;
-        }
-        size_t *all = gpm_realloc(keep, nkeep + nk2 + 1, sizeof *all);
+    if (nloops > 0) { /* the switches with N^p per action pair, then the loops per clip */
+        size_t nsw = 0;
+        for (size_t k = 0; k < n; k++)
+            if (m->paths[k].from != m->paths[k].to) items[nsw] = items[k], map[nsw++] = k;
+        if ((rc = gpm_prune_select(items, nsw, &o->prune, &keep, &nkeep)) < 0) goto done;
+        size_t *all = gpm_realloc(keep, n + 1, sizeof *all);
         if (!all) {
             rc = GPM_ENOMEM;
-            free(li);
-            free(lmap);
-            free(k2);
             goto done;
         }
         keep = all;
         for (size_t k = 0; k < nkeep; k++) keep[k] = map[keep[k]];
-        for (size_t k = 0; k < nk2; k++) keep[nkeep + k] = lmap[k2[k]];
-        nkeep += nk2;
-        free(li);
-        free(lmap);
-        free(k2);
+        keep_loops(m, keep, &nkeep, o->prune.per_pair > o->endpoints.max_per_pair ? o->prune.per_pair
+                                                                                 : o->endpoints.max_per_pair, used);
+        memset(used, 0, n + 1);
     }
     rc = GPM_ENOMEM;
     r = gpm_malloc(nkeep + 1, sizeof *r);

@@ -72,7 +72,7 @@ enum {
     O_METHOD = 3001, O_FPS, O_ITERS, O_BALANCED, O_MINSEP, O_MAXPP, O_MAXCELLS, O_CITERS, O_CWEIGHT, O_CSTART,
     O_SAMPLES, O_INTERP, O_KNN, O_RADIUS, O_WD, O_WA, O_WL, O_MAXJ, O_NP, O_DISTINCT, O_KEEPCAND, O_LEADIN,
     O_LEADOUT, O_MAXCAND, O_NOFOOTFIX, O_FEET, O_WACC, O_MINACT, O_OUTUNIT, O_GRAPHK, O_DECODE, O_CKPT,
-    O_CKPT_EVERY, O_RESUME, O_OBJECTIVE, O_APPROX, O_INDUCING, O_LOOPS,
+    O_CKPT_EVERY, O_RESUME, O_OBJECTIVE, O_APPROX, O_INDUCING, O_LOOPS, O_HOEVERY, O_HOPAT,
     /* structural options, accepted only where they make sense */
     O_ACTION = 3101, O_ACTIONS, O_INDEX, O_DIR = 'd'
 };
@@ -96,6 +96,11 @@ static const popt_t popts[] = {
     {"approx", required_argument, O_APPROX, "A", U_FIT,
      "f_O, f_D GPs: dense, dtc, fitc; auto: dense up to " GPM_STR(GPM_APPROX_AUTO_MAX_DENSE) " frames"},
     {"inducing", required_argument, O_INDUCING, "M", U_FIT, "inducing points of a sparse fit (dtc, fitc)"},
+    {"holdout-every", required_argument, O_HOEVERY, "K", U_FIT,
+     "check the held-out (leave-one-out) errors every K iterations, stop when\n"
+     "                            they stop improving, keep the best point; 0 = off (exact fits\n"
+     "                            without --checkpoint-every)"},
+    {"holdout-patience", required_argument, O_HOPAT, "N", U_FIT, "held-out checks without improvement before the stop"},
     {"checkpoint-every", required_argument, O_CKPT_EVERY, "K", U_FIT,
      "restart L-BFGS every K iterations, 0 = never; --checkpoint needs K >= 1"},
     {"checkpoint", required_argument, O_CKPT, "FILE", U_FIT, "save the fit's state there at every restart"},
@@ -189,6 +194,8 @@ static void default_text(int id, const gpm_pipeline_opts_t *d, char *buf, size_t
     case O_INTERP: snprintf(buf, n, "%s", interp_names[d->interp]); break;
     case O_MAXCAND: snprintf(buf, n, "%d", d->max_candidates); break;
     case O_CKPT_EVERY: snprintf(buf, n, "%d", d->checkpoint_every); break;
+    case O_HOEVERY: snprintf(buf, n, "%d", d->holdout_every); break;
+    case O_HOPAT: snprintf(buf, n, "%d", d->holdout_patience); break;
     case O_APPROX: snprintf(buf, n, "%s", gpm_approx_name(d->approx)); break;
     case O_INDUCING: snprintf(buf, n, "%d", d->inducing); break;
     case O_CKPT: snprintf(buf, n, "%s", d->checkpoint ? d->checkpoint : "none"); break;
@@ -271,36 +278,16 @@ static int choice_opt(const char *cmd, const char *name, const char *arg, const 
     return -1;
 }
 
-/* Frame counts given in seconds ("1.5s"), converted once the frame rate is known (0 = given in
+/* Frame counts given in seconds ("1.5s"), converted once the frame rate is known (-1 = given in
  * frames). */
 typedef struct {
     double S, min_separation, lead_in, lead_out;
 } time_secs_t;
 
-/* An integer frame count, or seconds with an 's' ("0.5s") into *secs. */
+/* A frame count or a duration in seconds into *secs (-1 = given in frames), by the CLI's one parser. */
 static int frames_opt(const char *cmd, const char *name, const char *arg, long lo, long hi, int *out, double *secs)
 {
-    size_t n = strlen(arg);
-    if (n > 1 && arg[n - 1] == 's') {
-        char num[64];
-        double v;
-        if (n - 1 < sizeof num) {
-            memcpy(num, arg, n - 1);
-            num[n - 1] = '\0';
-            if (gpm_cli_parse_double(num, &v) == 0 && v >= 0 && v <= 1e6) {
-                *secs = v > 0 ? v : -1; /* -1: zero seconds */
-                return 1;
-            }
-        }
-        gpm_cli_usage(cmd, "--%s expects frames or seconds (e.g. 30 or 1.0s), found '%s'", name, arg);
-        return -1;
-    }
-    *secs = 0;
-    if (arg[strspn(arg, "-0123456789")] != '\0') {
-        gpm_cli_usage(cmd, "--%s expects frames or seconds (e.g. 30 or 1.0s), found '%s'", name, arg);
-        return -1;
-    }
-    return int_opt(cmd, name, arg, lo, hi, out);
+    return gpm_cli_time_opt(cmd, name, arg, lo, hi, 1e6, out, secs) < 0 ? -1 : 1;
 }
 
 /* The frame counts given in seconds, at the model's frame rate (rows frame_time apart). */
@@ -309,9 +296,9 @@ static int resolve_secs(const time_secs_t *ts, double frame_time, gpm_pipeline_o
     const double *sec[4] = {&ts->S, &ts->min_separation, &ts->lead_in, &ts->lead_out};
     int *fr[4] = {&o->S, &o->endpoints.min_separation, &o->lead_in, &o->lead_out};
     for (int k = 0; k < 4; k++) {
-        if (*sec[k] == 0) continue;
+        if (*sec[k] < 0) continue;
         if (!(frame_time > 0)) return gpm_error(GPM_EDATA, "a time in seconds needs the model's frame rate, which it does not record");
-        double f = *sec[k] < 0 ? 0 : *sec[k] / frame_time;
+        double f = *sec[k] / frame_time;
         *fr[k] = (int)lround(f);
         if (k == 0 && *fr[k] < 1) *fr[k] = 1;
     }
@@ -363,6 +350,8 @@ static int pipeline_opt(const char *cmd, int c, const char *arg, gpm_pipeline_op
     }
     case O_MAXCAND: return int_opt(cmd, "max-candidates", arg, 1, 100000000L, &o->max_candidates);
     case O_CKPT_EVERY: return int_opt(cmd, "checkpoint-every", arg, 0, 100000000L, &o->checkpoint_every);
+    case O_HOEVERY: return int_opt(cmd, "holdout-every", arg, 0, 100000000L, &o->holdout_every);
+    case O_HOPAT: return int_opt(cmd, "holdout-patience", arg, 1, 100000000L, &o->holdout_patience);
     case O_APPROX: {
         const char *names[GPM_APPROX_AUTO + 1];
         for (int i = 0; i <= GPM_APPROX_AUTO; i++) names[i] = gpm_approx_name(i);
@@ -381,8 +370,8 @@ static int pipeline_opt(const char *cmd, int c, const char *arg, gpm_pipeline_op
     case O_DISTINCT: o->prune.distinct_ends = 1; return 1;
     case O_KEEPCAND: o->prune.keep_candidates = 1; return 1;
     case O_LOOPS: o->loops = 1; return 1;
-    case O_LEADIN: return gpm_cli_time_opt(cmd, "lead-in", arg, 1000000L, &o->lead_in, &o->lead_in_s) < 0 ? -1 : 1;
-    case O_LEADOUT: return gpm_cli_time_opt(cmd, "lead-out", arg, 1000000L, &o->lead_out, &o->lead_out_s) < 0 ? -1 : 1;
+    case O_LEADIN: return gpm_cli_time_opt(cmd, "lead-in", arg, 0, 1000000L, 1e6 / 30, &o->lead_in, &o->lead_in_s) < 0 ? -1 : 1;
+    case O_LEADOUT: return gpm_cli_time_opt(cmd, "lead-out", arg, 0, 1000000L, 1e6 / 30, &o->lead_out, &o->lead_out_s) < 0 ? -1 : 1;
     case O_NOFOOTFIX: o->foot_fix = 0; return 1;
     case O_WACC: return dbl_opt(cmd, "w-accel", arg, &o->w_accel);
     case O_GRAPHK: return choice_opt(cmd, "graph", arg, graph_names, NCHOICES(graph_names), &o->graph_free);
@@ -390,7 +379,7 @@ static int pipeline_opt(const char *cmd, int c, const char *arg, gpm_pipeline_op
     case O_MINACT: {
         int fr = -1;
         double sec = -1;
-        if (gpm_cli_time_opt(cmd, "min-action", arg, 1000000L, &fr, &sec) < 0) return -1;
+        if (gpm_cli_time_opt(cmd, "min-action", arg, 0, 1000000L, 1e6 / 30, &fr, &sec) < 0) return -1;
         if (sec >= 0) {
             o->min_action_s = sec;
             o->min_action_frames = -1;
@@ -761,6 +750,7 @@ static int parse_args(const command_t *c, const stage_t *st, int argc, char **ar
     int clips_ok = c->kind == K_BUILD || c->kind == K_FIT;
     int opt, r, since = 0; /* clips since the last --action */
     memset(a, 0, sizeof *a);
+    a->secs = (time_secs_t){-1, -1, -1, -1};
     gpm_common_opts_init(&a->co);
     gpm_pipeline_opts_init(&a->po);
     gpm_mocap_opts_init(&a->mo);
