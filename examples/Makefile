@@ -39,10 +39,10 @@ $(OUT)/strip.svg: $(GPMGM_MODEL)
 	$(gpmgm_q)$(GPMGM) plot $< --strip $@ --path 1
 
 # Authoring: a clip composed from an action script (its timing report .tsv is written last: the
-# target), then the page showing every transition and the composed clip moving. jog / walk for now:
-# with the held-out-stop fit and the refit's f_D width, walk / jog / walk is refused (no jog -> walk
-# leaves the jog after walk -> jog enters it, even through the jog's loops); issue 11 wants it back.
-COMPOSE_SCRIPT ?= jog 2s, walk 4s
+# target), then the page showing every transition and the composed clip moving. Walk / jog / walk:
+# a return; on these clips the walk -> jog transition enters the jog after the jog -> walk one
+# leaves it, so the jog goes on through its loop kept for that (prune), which makes it 4 s or more.
+COMPOSE_SCRIPT ?= walk 3s, jog 4s, walk 3s
 author: $(OUT)/report.html
 $(OUT)/composed.tsv: $(GPMGM_MODEL) Makefile
 	$(gpmgm_q)$(GPMGM) compose $< --script "$(COMPOSE_SCRIPT)" -o $(OUT)/composed.bvh
