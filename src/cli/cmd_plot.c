@@ -1,4 +1,5 @@
 /* cmd_plot.c: `gpmgm plot MODEL --latent OUT.svg | --strip OUT.svg [--path K]` (pipeline/plot.h). */
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -29,7 +30,8 @@ static void usage(FILE *fp)
             "      --strip FILE    write the pose strip of path K to FILE\n"
             "      --path K        kept path for --strip, from 1 (index.tsv's order) [1]\n"
             "      --every N       strip: draw every N-th frame [%d]\n"
-            "      --lead N        strip: source / target frames shown around the path [%d]\n"
+            "      --lead N|Ts     strip: source / target frames shown around the path, or\n"
+            "                      seconds (0.5s, at the model's frame rate) [%d]\n"
             "      --figure-height PX  strip: pixels per skeleton height [%g]\n"
             "      --size WxH      latent plot size in pixels [%dx%d]\n"
             "      --candidates-from MODEL  latent: draw MODEL's candidates (same sample points)\n"
@@ -54,6 +56,7 @@ int gpm_cmd_plot(int argc, char **argv)
     gpm_plot_opts_t o;
     const char *latent = NULL, *strip = NULL, *cands = NULL;
     long path = 1; /* 1-based, as clip names and index.tsv count paths */
+    double lead_s = -1; /* --lead in seconds, resolved at the model's rate */
     int c, r;
     gpm_common_opts_init(&co);
     gpm_plot_opts_init(&o);
@@ -74,7 +77,7 @@ int gpm_cmd_plot(int argc, char **argv)
             if (gpm_cli_int_opt(CMD, "every", optarg, 1, 10000, &o.every) < 0) return GPM_EXIT_USAGE;
             break;
         case O_LEAD:
-            if (gpm_cli_int_opt(CMD, "lead", optarg, 0, 10000, &o.lead) < 0) return GPM_EXIT_USAGE;
+            if (gpm_cli_time_opt(CMD, "lead", optarg, 0, 10000, 300, &o.lead, &lead_s) < 0) return GPM_EXIT_USAGE;
             break;
         case O_FIGH:
             if (gpm_cli_parse_double(optarg, &o.figure_height) < 0 || !(o.figure_height >= 20 && o.figure_height <= 2000))
@@ -104,6 +107,13 @@ int gpm_cmd_plot(int argc, char **argv)
     gpm_model_t *m = NULL, *cm = NULL;
     gpm_str_t s = GPM_STR_INIT;
     if ((r = gpm_model_load(argv[optind], &m)) < 0) goto fail;
+    if (lead_s >= 0) {
+        if (!(m->layout.frame_time > 0)) {
+            gpm_model_destroy(&m);
+            return gpm_cli_usage(CMD, "--lead in seconds needs the model's frame rate, which it does not record");
+        }
+        o.lead = (int)lround(lead_s / m->layout.frame_time);
+    }
     if (cands) {
         if ((r = gpm_model_load(cands, &cm)) < 0) goto fail;
         o.context = cm;

@@ -1,4 +1,5 @@
 /* cmd_simulate.c: `gpmgm simulate MODEL`: watch what the learned dynamics do. */
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -25,7 +26,8 @@ static void usage(FILE *fp)
             "                         as index.tsv numbers them; SEQ:2.5s: seconds from the file's\n"
             "                         first frame) [1 at its first frame used]\n"
             "      --from-latent X,Y,Z  start at this latent point instead\n"
-            "      --steps N          frames to generate, the start included [%d]\n"
+            "      --steps N|Ts       frames to generate, the start included, or seconds (4s: at\n"
+            "                         the model's frame rate) [%d]\n"
             "      --latent FILE      also write the latent rollout as a text matrix\n"
             "  -o, --output FILE      the BVH to write (required)\n"
             "  -h, --help             this help\n",
@@ -40,7 +42,7 @@ int gpm_cmd_simulate(int argc, char **argv)
         {"output", required_argument, NULL, 'o'}, {"help", no_argument, NULL, 'h'}, {NULL, 0, NULL, 0}};
     gpm_simulate_opts_t so;
     const char *out = NULL, *latent_out = NULL;
-    long v;
+    double steps_s = -1; /* --steps in seconds, resolved at the model's rate */
     int c, rc;
     gpm_simulate_opts_init(&so);
     optind = 1;
@@ -65,8 +67,7 @@ int gpm_cmd_simulate(int argc, char **argv)
             break;
         }
         case 3403:
-            if (gpm_cli_parse_long(optarg, 1, 10000000, &v) < 0) return gpm_cli_usage(CMD, "--steps expects 1..1e7, found '%s'", optarg);
-            so.steps = (int)v;
+            if (gpm_cli_time_opt(CMD, "steps", optarg, 1, 10000000L, 1e5, &so.steps, &steps_s) < 0) return GPM_EXIT_USAGE;
             break;
         case 3404: latent_out = optarg; break;
         case 'o': out = optarg; break;
@@ -85,6 +86,14 @@ int gpm_cmd_simulate(int argc, char **argv)
         int q = m->X.cols;
         gpm_model_destroy(&m);
         return gpm_cli_usage(CMD, "--from-latent has %d values, the model's latent space has %d", so.use_latent, q);
+    }
+    if (steps_s >= 0) {
+        double ft = m->layout.frame_time;
+        if (!(ft > 0)) {
+            gpm_model_destroy(&m);
+            return gpm_cli_usage(CMD, "--steps in seconds needs the model's frame rate, which it does not record");
+        }
+        so.steps = steps_s / ft < 1 ? 1 : (int)lround(steps_s / ft);
     }
     int row;
     if (!so.use_latent && gpm_simulate_start_row(m, &so, &row) < 0) {

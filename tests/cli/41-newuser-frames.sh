@@ -140,3 +140,13 @@ absent "$F/l.svg" "plot refused"
 absent "$F/x.bvh" "simulate refused"
 # and a writable folder still works
 expect 0 "" "$G" convert "$F/walk.bvh" "$F/conv.bvh"
+
+echo "newuser #2: every time flag accepts seconds: simulate --steps, plot --lead (at the model's 30 fps)"
+expect 0 "" "$G" simulate "$F/m.xml" --steps 2s -o "$F/s2.bvh"
+grep -q '^Frames: 60$' "$F/s2.bvh" && ok || bad "#2 simulate --steps 2s at 30 fps: $(grep '^Frames' "$F/s2.bvh")"
+expect 0 "" "$G" simulate "$F/m.xml" --steps 45 -o "$F/s3.bvh"
+grep -q '^Frames: 45$' "$F/s3.bvh" && ok || bad "#2 simulate --steps 45: $(grep '^Frames' "$F/s3.bvh")"
+expect 2 "--steps expects" "$G" simulate "$F/m.xml" --steps 0 -o "$F/s4.bvh"
+expect 0 "" "$G" plot "$F/m.xml" --strip "$F/lead.svg" --lead 0.2s
+grep -q " 6 source and 6 target frames around them" "$F/lead.svg" && ok || bad "#2 plot --lead 0.2s: $(grep -o '[0-9]* source and [0-9]* target frames' "$F/lead.svg")"
+expect 2 "--lead expects" "$G" plot "$F/m.xml" --strip "$F/lead2.svg" --lead 1.5x
