@@ -130,19 +130,12 @@ int gpm_eval_node(const gpm_model_t *m, int node, double *pose, double *latent, 
 
 /* ---- per-joint rotations ---------------------------------------------------------------- */
 
-typedef struct {
-    int joint;
-    int col[3];      /* kept column of each exp-map dim, -1 when dropped */
-    double fix[3];   /* the constant value of a dropped dim */
-} rotdims_t;
-
-/* The joints with exp-map dims in the layout (trajectory joint: its tilt), in skeleton order. */
-static int find_rot_dims(const gpm_model_t *m, rotdims_t **out, int *nout)
+int gpm_eval_rot_dims(const gpm_model_t *m, gpm_rotdims_t **out, int *nout)
 {
     const gpm_layout_t *L = &m->layout;
     const gpm_skeleton_t *s = m->skel;
     int *colof = gpm_malloc((size_t)L->nfull, sizeof(int));
-    rotdims_t *rd = gpm_calloc((size_t)s->njoints, sizeof(rotdims_t));
+    gpm_rotdims_t *rd = gpm_calloc((size_t)s->njoints, sizeof(gpm_rotdims_t));
     int n = 0, rc = 0;
     if (!colof || !rd) {
         rc = GPM_ENOMEM;
@@ -172,7 +165,7 @@ static int find_rot_dims(const gpm_model_t *m, rotdims_t **out, int *nout)
                 if (strcmp(name, want[a]) == 0) full[a] = f;
         }
         if (full[0] < 0 || full[1] < 0 || full[2] < 0) continue;
-        rotdims_t *R = &rd[n];
+        gpm_rotdims_t *R = &rd[n];
         int kept = 0;
         R->joint = j;
         for (int a = 0; a < 3; a++) {
@@ -193,7 +186,7 @@ done:
     return 0;
 }
 
-static void pose_rot(const rotdims_t *R, const double *pose, double M[9])
+void gpm_eval_pose_rot(const gpm_rotdims_t *R, const double *pose, double M[9])
 {
     double v[3];
     for (int a = 0; a < 3; a++) v[a] = R->col[a] >= 0 ? pose[R->col[a]] : R->fix[a];
@@ -210,7 +203,7 @@ static int cmp_double(const void *a, const void *b)
 
 static double percentile(double *v, int n, double p) { return gpm_percentile(v, n, p); }
 
-static void body_velocity(const double A[9], const double B[9], double w[3])
+void gpm_eval_body_velocity(const double A[9], const double B[9], double w[3])
 {
     double At[9], D[9];
     gpm_mat3_transpose(A, At);
@@ -226,7 +219,7 @@ typedef struct {
     const gpm_model_t *m;
     const gpm_eval_opts_t *o;
     int N, D, nrot;
-    rotdims_t *rd;
+    gpm_rotdims_t *rd;
     double *srot;         /* N x nrot x 9 sample rotations */
     int nfeet, feet[4];
     double *fpos;         /* N x nfeet x 3 source foot positions */
@@ -707,7 +700,7 @@ static int eval_path(ctx_t *c, int p, const gpm_eval_joint_t *joints, gpm_eval_p
             if (seg[ne] >= nseg_seq) {
                 for (int i = 0; i < c->nrot; i++) {
                     double R[9];
-                    pose_rot(&c->rd[i], poses + (size_t)ne * D, R);
+                    gpm_eval_pose_rot(&c->rd[i], poses + (size_t)ne * D, R);
                     gpm_mat_to_expmap(R, tv[i] + 3 * (size_t)*ntv);
                 }
                 (*ntv)++;
@@ -734,11 +727,11 @@ static int eval_path(ctx_t *c, int p, const gpm_eval_joint_t *joints, gpm_eval_p
         E->nseams += seam[t];
     }
     for (int t = 0; t < ne; t++)
-        for (int i = 0; i < c->nrot; i++) pose_rot(&c->rd[i], poses + (size_t)t * D, rot + ((size_t)t * c->nrot + i) * 9);
+        for (int i = 0; i < c->nrot; i++) gpm_eval_pose_rot(&c->rd[i], poses + (size_t)t * D, rot + ((size_t)t * c->nrot + i) * 9);
     for (int t = 0; t + 1 < ne; t++)
         for (int i = 0; i < c->nrot; i++) {
             double *wt = w + ((size_t)t * c->nrot + i) * 3;
-            body_velocity(rot + ((size_t)t * c->nrot + i) * 9, rot + ((size_t)(t + 1) * c->nrot + i) * 9, wt);
+            gpm_eval_body_velocity(rot + ((size_t)t * c->nrot + i) * 9, rot + ((size_t)(t + 1) * c->nrot + i) * 9, wt);
             if (joints[i].vel_ref > 0) {
                 double r = norm3(wt) / joints[i].vel_ref;
                 if (seam[t]) E->seam_vel = fmax_nan(E->seam_vel, r);
@@ -836,7 +829,7 @@ static int smooth_refs(const ctx_t *c, gpm_eval_joint_t *joints)
             for (int k = 0; k + 1 < m->seq[q].nframes; k++) {
                 int r = m->seq[q].start + k;
                 double wt[3];
-                body_velocity(c->srot + ((size_t)r * c->nrot + i) * 9, c->srot + ((size_t)(r + 1) * c->nrot + i) * 9, wt);
+                gpm_eval_body_velocity(c->srot + ((size_t)r * c->nrot + i) * 9, c->srot + ((size_t)(r + 1) * c->nrot + i) * 9, wt);
                 vel[nv++] = norm3(wt);
                 if (k > 0) {
                     double d[3] = {wt[0] - wp[0], wt[1] - wp[1], wt[2] - wp[2]};
@@ -882,7 +875,7 @@ int gpm_eval_run(const gpm_model_t *m, const gpm_eval_opts_t *o, gpm_eval_t **ou
     for (int q = 0; q < m->nseq; q++)
         if (m->seq[q].start < 0 || m->seq[q].nframes < 1 || m->seq[q].start + m->seq[q].nframes > c.N)
             return gpm_error(GPM_EDATA, "eval: sequence %d rows out of range", q);
-    if ((rc = find_rot_dims(m, &c.rd, &c.nrot)) < 0) return rc;
+    if ((rc = gpm_eval_rot_dims(m, &c.rd, &c.nrot)) < 0) return rc;
     find_feet(m->skel, c.feet, &c.nfeet);
     {
         double unit = m->skel->unit_m;
@@ -918,7 +911,7 @@ int gpm_eval_run(const gpm_model_t *m, const gpm_eval_opts_t *o, gpm_eval_t **ou
         }
         for (int r = 0; r < c.N; r++) {
             get_row(&m->Y, r, pose);
-            for (int i = 0; i < c.nrot; i++) pose_rot(&c.rd[i], pose, c.srot + ((size_t)r * c.nrot + i) * 9);
+            for (int i = 0; i < c.nrot; i++) gpm_eval_pose_rot(&c.rd[i], pose, c.srot + ((size_t)r * c.nrot + i) * 9);
         }
         free(pose);
     }
@@ -1122,6 +1115,7 @@ static int pool_core(const unsigned char *con, const double *speed, int nf, int 
                 double v = INFINITY;
                 if (con[(size_t)u * np + pa]) v = speed[(size_t)u * np + pa];
                 if (con[(size_t)u * np + pt]) v = fmin(v, speed[(size_t)u * np + pt]);
+                gpm_log(GPM_LOG_DEBUG, "eval: foot %d frame %d (contact %d-%d) speed %.3f m/s", f + 1, u + 1, t + 1, e, v);
                 pool[npool++] = v;
             }
             t = e;
@@ -1330,8 +1324,15 @@ int gpm_eval_clips(const gpm_model_t *m, const gpm_eval_opts_t *o, const gpm_eva
         R->seam_vel = R->seam_acc = R->inner_vel = R->inner_acc = R->seam_jump = NAN;
         R->foot_med = R->foot_p95 = R->foot_ratio = R->foot_ref = NAN;
         R->floor_mm = 0;
-        /* seams: the steps t0-1 -> t0 and t1-1 -> t1 */
-        int seam_a = known && t0 > 0 ? t0 - 1 : -1, seam_b = known && t1 < nf ? t1 - 1 : -1;
+        /* seams: the steps from the path's first node (a source frame) into the blend and from the
+         * blend into its last node (a target frame), as the path eval (ii) takes them. They were the
+         * steps t0-1 -> t0 and t1-1 -> t1, two captured steps of the source and the target: on
+         * Bandai walk + run the seam that failed the smoothness check was the run's own
+         * shoulder at frames dst .. dst+2 (1.61x the pooled p99), for both methods alike. */
+        int seam_a = known && K->path_frames >= 2 ? t0 : -1, seam_b = known && K->path_frames >= 2 ? t1 - 2 : -1;
+        /* plausibility over the blended frames: the path's two end nodes are captured frames and
+         * would score ~1 trivially, more so in a short path (as (i) leaves them out) */
+        int p0 = known && K->path_frames > 2 ? t0 + 1 : t0, p1 = known && K->path_frames > 2 ? t1 - 1 : t1;
         double *prevpos = NULL, *rot = NULL;
         if (!(prevpos = gpm_malloc((size_t)nj, 3 * sizeof *prevpos)) ||
             !(rot = gpm_malloc((size_t)nf * (c.nrot + 1), 9 * sizeof *rot))) {
@@ -1350,15 +1351,15 @@ int gpm_eval_clips(const gpm_model_t *m, const gpm_eval_opts_t *o, const gpm_eva
             for (int i = 0; i < c.nrot; i++) {
                 double *Rm = rot + ((size_t)t * c.nrot + i) * 9;
                 gpm_joint_local_rotation(&C->skel->joints[c.rd[i].joint], fr, Rm);
-                if (t >= t0 && t < t1) gpm_mat_to_expmap(Rm, tv[i] + 3 * (size_t)ntv);
+                if (t >= p0 && t < p1) gpm_mat_to_expmap(Rm, tv[i] + 3 * (size_t)ntv);
             }
-            if (t >= t0 && t < t1) ntv++;
+            if (t >= p0 && t < p1) ntv++;
         }
         free(prevpos);
         for (int t = 0; t + 1 < nf; t++)
             for (int i = 0; i < c.nrot; i++) {
                 double w[3], wp[3];
-                body_velocity(rot + ((size_t)t * c.nrot + i) * 9, rot + ((size_t)(t + 1) * c.nrot + i) * 9, w);
+                gpm_eval_body_velocity(rot + ((size_t)t * c.nrot + i) * 9, rot + ((size_t)(t + 1) * c.nrot + i) * 9, w);
                 int seam = t == seam_a || t == seam_b, inner = t >= t0 && t + 1 < t1;
                 if (e->joints[i].vel_ref > 0) {
                     double r = norm3(w) / e->joints[i].vel_ref;
@@ -1366,10 +1367,14 @@ int gpm_eval_clips(const gpm_model_t *m, const gpm_eval_opts_t *o, const gpm_eva
                     else if (inner) R->inner_vel = fmax_nan(R->inner_vel, r);
                 }
                 if (t > 0 && e->joints[i].acc_ref > 0) {
-                    body_velocity(rot + ((size_t)(t - 1) * c.nrot + i) * 9, rot + ((size_t)t * c.nrot + i) * 9, wp);
+                    gpm_eval_body_velocity(rot + ((size_t)(t - 1) * c.nrot + i) * 9, rot + ((size_t)t * c.nrot + i) * 9, wp);
                     double d[3] = {w[0] - wp[0], w[1] - wp[1], w[2] - wp[2]}, r = norm3(d) / e->joints[i].acc_ref;
-                    if (seam || t - 1 == seam_a || t - 1 == seam_b) R->seam_acc = fmax_nan(R->seam_acc, r);
-                    else if (inner && t - 1 >= t0) R->inner_acc = fmax_nan(R->inner_acc, r);
+                    int at_seam = seam || t - 1 == seam_a || t - 1 == seam_b, in = !at_seam && inner && t - 1 >= t0;
+                    if (at_seam || in)
+                        gpm_log(GPM_LOG_DEBUG, "eval: %s frame %d (transition %d-%d) %s %s acceleration %.3f x p99", R->name,
+                                t + 1, t0 + 1, t1, at_seam ? "seam" : "inner", S->joints[c.rd[i].joint].name, r);
+                    if (at_seam) R->seam_acc = fmax_nan(R->seam_acc, r);
+                    else if (in) R->inner_acc = fmax_nan(R->inner_acc, r);
                 }
             }
         free(rot);

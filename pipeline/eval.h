@@ -55,12 +55,14 @@
  *    seconds at each end of a foot's contact left out: touching down and lifting off move by
  *    nature), and the clip's p95 over the p95 of the sources of its two actions (foot_ratio);
  *  - floor penetration: the deepest any contact point goes below its floor, mm;
- *  - seam jump: at each seam (the step into the first transition frame and the step out of the
- *    last), the largest world joint displacement over the sources' p99 of the per-frame largest
- *    joint displacement;
- *  - smoothness as in (ii) over the clip's local rotations (seam steps as above, inner = steps
- *    inside the transition), plausibility as in (i) over the transition frames of every clip,
- *    both per joint without the root (its rotation carries the heading);
+ *  - seam jump: at each seam (the step from the path's first node, a source frame, into the
+ *    blend, and the step from the blend into its last node, a target frame: the seams of (ii)),
+ *    the largest world joint displacement over the sources' p99 of the per-frame largest joint
+ *    displacement;
+ *  - smoothness as in (ii) over the clip's local rotations (seam steps as above, an acceleration
+ *    a seam value when either step around it is one; inner = the others inside the transition),
+ *    plausibility as in (i) over the transition frames of every clip without the path's two end
+ *    nodes (captured frames), both per joint without the root (its rotation carries the heading);
  *  - durations: the clip, the transition, and the lead-in / lead-out shown, seconds, from the
  *    index's frame counts; min_action (per clip: min(0.5 s, a third of the source clip when it is
  *    shorter than 1.5 s), likewise for the target).
@@ -170,6 +172,23 @@ typedef struct {
     double foot_ratio_max, floor_mm_max, seam_jump_max, lead_min_s, trans_min_s, trans_max_s;
     int clips_ok;
 } gpm_eval_t;
+
+/* One joint's rotation in a pose row of the model's layout: its three exp-map dims (the trajectory
+ * joint's: its tilt), each a kept column or a dropped dim's constant. */
+typedef struct {
+    int joint;
+    int col[3];      /* kept column of each exp-map dim, -1 when dropped */
+    double fix[3];   /* the constant value of a dropped dim */
+} gpm_rotdims_t;
+
+/* The joints of m (skeleton and layout) with at least one kept exp-map dim, in skeleton order:
+ * *out (free with free()) of *nout. 0 or GPM_ENOMEM. The graph stage ranks paths by the same
+ * joint accelerations eval measures. */
+int gpm_eval_rot_dims(const gpm_model_t *m, gpm_rotdims_t **out, int *nout) GPM_RESULT_USED;
+/* The joint's rotation matrix in pose row `pose` (the layout's kept dims). */
+void gpm_eval_pose_rot(const gpm_rotdims_t *R, const double *pose, double M[9]);
+/* Angular velocity (radians per step, body frame) from rotation A to B: log(A^T B). */
+void gpm_eval_body_velocity(const double A[9], const double B[9], double w[3]);
 
 void gpm_eval_opts_init(gpm_eval_opts_t *o);
 /* 0 or GPM_EUSAGE naming the bad setting. */

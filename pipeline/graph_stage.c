@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "contact.h"
+#include "eval.h"
 #include "gp.h"
 #include "model_lookup.h"
 #include "prior.h"
@@ -344,52 +345,149 @@ static void action_window(const gpm_model_t *m, const gpm_pipeline_opts_t *o, in
 }
 
 /* Pose row of augmented node `node` (a sample row of Y, or a candidate's pose row; off from
- * gpm_model_candidate_offsets), value of dim d. */
-static double node_pose(const gpm_model_t *m, const int *off, int node, int d)
+ * gpm_model_candidate_offsets) into out (Y.cols values). */
+static void node_pose(const gpm_model_t *m, const int *off, int node, double *out)
 {
-    if (node < m->X.rows) return GPM_AT(&m->Y, node, d);
-    int lo = 0, hi = m->ncandidates - 1;
-    while (lo < hi) { /* the last candidate whose offset is <= node */
-        int mid = (lo + hi + 1) / 2;
-        if (off[mid] <= node) lo = mid;
-        else hi = mid - 1;
+    const gpm_mat_t *M = &m->Y;
+    int r = node;
+    if (node >= m->X.rows) {
+        int lo = 0, hi = m->ncandidates - 1;
+        while (lo < hi) { /* the last candidate whose offset is <= node */
+            int mid = (lo + hi + 1) / 2;
+            if (off[mid] <= node) lo = mid;
+            else hi = mid - 1;
+        }
+        M = &m->candidates[lo].poses;
+        r = node - off[lo];
     }
-    return GPM_AT(&m->candidates[lo].poses, node - off[lo], d);
+    for (int d = 0; d < M->cols; d++) out[d] = GPM_AT(M, r, d);
 }
 
-/* Per pose dim, the p99 of |second difference| over the sequences' own frames, into ref (D
- * values; 0 for a dim that does not move). Returns 0 or GPM_ENOMEM. */
-static int accel_reference(const gpm_model_t *m, double *ref)
+/* What a path is ranked on for smoothness: each joint's angular acceleration (eval's smoothness
+ * figure, ii in eval.h) over that joint's p99 in the sequences, the root left out as eval leaves
+ * it out of the written clips (its rotation carries the heading). Differences of the raw exp-map
+ * dims were used first: a candidate's slerped exp maps can sit on another branch (|v| vs
+ * |v| - 2 pi) than the sample frame before them, and on Bandai walk + run + turn half the paths
+ * then scored ~64x p99 for a rotation that did not move, so the choice among them was noise. */
+typedef struct {
+    gpm_rotdims_t *rd;
+    int nrot;
+    double *ref;          /* nrot: p99 of the joint's acceleration, radians per frame^2 */
+    double *vref;         /* nrot: p99 of its angular speed, radians per frame */
+    double *pose, *rot;   /* work: one pose row; 3 frames x nrot rotations */
+} accel_ref_t;
+
+static void accel_ref_free(accel_ref_t *A)
 {
-    const int D = m->Y.cols;
-    double *v = gpm_malloc((size_t)m->Y.rows + 1, sizeof *v);
-    if (!v) return GPM_ENOMEM;
-    for (int d = 0; d < D; d++) {
-        int n = 0;
-        for (int q = 0; q < m->nseq; q++)
-            for (int t = 1; t + 1 < m->seq[q].nframes; t++) {
-                int r = m->seq[q].start + t;
-                v[n++] = fabs(GPM_AT(&m->Y, r + 1, d) - 2 * GPM_AT(&m->Y, r, d) + GPM_AT(&m->Y, r - 1, d));
-            }
-        double p = gpm_percentile(v, n, 99);
-        ref[d] = p > 0 ? p : 0;
+    free(A->rd);
+    free(A->ref);
+    free(A->vref);
+    free(A->pose);
+    free(A->rot);
+}
+
+/* Every joint's rotation of frame slot (0..2) from the pose of node. */
+static void slot_rots(const gpm_model_t *m, const int *off, accel_ref_t *A, int slot, int node)
+{
+    node_pose(m, off, node, A->pose);
+    for (int i = 0; i < A->nrot; i++) gpm_eval_pose_rot(&A->rd[i], A->pose, A->rot + ((size_t)slot * A->nrot + i) * 9);
+}
+
+/* Joint i's acceleration |w(b -> c) - w(a -> b)| over the frames in slots a, b, c. */
+static double slot_accel(const accel_ref_t *A, int i, int a, int b, int c)
+{
+    double w0[3], w1[3];
+    gpm_eval_body_velocity(A->rot + ((size_t)a * A->nrot + i) * 9, A->rot + ((size_t)b * A->nrot + i) * 9, w0);
+    gpm_eval_body_velocity(A->rot + ((size_t)b * A->nrot + i) * 9, A->rot + ((size_t)c * A->nrot + i) * 9, w1);
+    double d0 = w1[0] - w0[0], d1 = w1[1] - w0[1], d2 = w1[2] - w0[2];
+    return sqrt(d0 * d0 + d1 * d1 + d2 * d2);
+}
+
+/* Joint i's angular speed from the frame in slot a to the one in slot b. */
+static double slot_speed(const accel_ref_t *A, int i, int a, int b)
+{
+    double w[3];
+    gpm_eval_body_velocity(A->rot + ((size_t)a * A->nrot + i) * 9, A->rot + ((size_t)b * A->nrot + i) * 9, w);
+    return sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+}
+
+/* The joints (without the root) and their p99 accelerations over the sequences' own frames. */
+static int accel_reference(const gpm_model_t *m, accel_ref_t *A)
+{
+    int rc, nr = 0;
+    memset(A, 0, sizeof *A);
+    if (!m->skel || m->layout.nfull == 0) return 0; /* a matrix fit: no joints, no term */
+    if ((rc = gpm_eval_rot_dims(m, &A->rd, &nr)) < 0) return rc;
+    for (int i = 0; i < nr; i++)
+        if (A->rd[i].joint != m->layout.traj_joint) A->rd[A->nrot++] = A->rd[i];
+    double *v = gpm_malloc((size_t)m->Y.rows * (size_t)(A->nrot + 1) + 1, sizeof *v);
+    A->ref = gpm_malloc((size_t)A->nrot + 1, sizeof *A->ref);
+    A->vref = gpm_malloc((size_t)A->nrot + 1, sizeof *A->vref);
+    A->pose = gpm_malloc((size_t)m->Y.cols + 1, sizeof *A->pose);
+    A->rot = gpm_malloc(3 * (size_t)A->nrot * 9 + 1, sizeof *A->rot);
+    if (!v || !A->ref || !A->vref || !A->pose || !A->rot) {
+        free(v);
+        accel_ref_free(A);
+        return GPM_ENOMEM;
+    }
+    int n = 0;
+    for (int q = 0; q < m->nseq; q++) /* v: n frames x nrot accelerations */
+        for (int t = 1; t + 1 < m->seq[q].nframes; t++, n++) {
+            int r = m->seq[q].start + t;
+            for (int k = 0; k < 3; k++) slot_rots(m, NULL, A, k, r - 1 + k);
+            for (int i = 0; i < A->nrot; i++) v[(size_t)i * m->Y.rows + n] = slot_accel(A, i, 0, 1, 2);
+        }
+    for (int i = 0; i < A->nrot; i++) {
+        double p = gpm_percentile(v + (size_t)i * m->Y.rows, n, 99);
+        A->ref[i] = p > 0 ? p : 0;
+    }
+    n = 0;
+    for (int q = 0; q < m->nseq; q++) /* v: n steps x nrot speeds */
+        for (int t = 0; t + 1 < m->seq[q].nframes; t++, n++) {
+            int r = m->seq[q].start + t;
+            for (int k = 0; k < 2; k++) slot_rots(m, NULL, A, k, r + k);
+            for (int i = 0; i < A->nrot; i++) v[(size_t)i * m->Y.rows + n] = slot_speed(A, i, 0, 1);
+        }
+    for (int i = 0; i < A->nrot; i++) {
+        double p = gpm_percentile(v + (size_t)i * m->Y.rows, n, 99);
+        A->vref[i] = p > 0 ? p : 0;
     }
     free(v);
     return 0;
 }
 
-/* The largest |second difference| of any pose dim along a path over that dim's p99 in the
- * sequences (as eval's smoothness figure takes the largest joint over its p99). */
-static double path_accel(const gpm_model_t *m, const int *off, const double *ref, const int *nodes, int n)
+/* The largest joint acceleration along a path over the joint's p99, and the joint speed over
+ * the path's two seams (its first and last step, eval's seam steps) over the joint's p99 speed:
+ * the path is extended by the sample frame before its first node and after its last one (in
+ * their sequences, the frames the exported clip plays there), so every acceleration eval takes
+ * at a seam is ranked too. */
+static double path_accel(const gpm_model_t *m, const int *off, accel_ref_t *A, const int *nodes, int n)
 {
     double best = 0;
-    for (int k = 1; k + 1 < n; k++)
-        for (int d = 0; d < m->Y.cols; d++) {
-            if (!(ref[d] > 0)) continue;
-            double a = node_pose(m, off, nodes[k + 1], d) - 2 * node_pose(m, off, nodes[k], d) +
-                       node_pose(m, off, nodes[k - 1], d);
-            if (fabs(a) / ref[d] > best) best = fabs(a) / ref[d];
+    int f0, f1;
+    int s0 = gpm_model_row_seq(m, nodes[0], &f0), s1 = gpm_model_row_seq(m, nodes[n - 1], &f1);
+    int pre = s0 >= 0 && f0 > 0, post = s1 >= 0 && f1 + 1 < m->seq[s1].nframes;
+    /* the extended frame list: [nodes[0] - 1], nodes, [nodes[n-1] + 1]; a ring of 3 slots */
+    int ne = n + pre + post;
+    if (ne < 2 || A->nrot == 0) return 0;
+    for (int k = 0; k < ne; k++) {
+        int node = k < pre ? nodes[0] - 1 : k - pre < n ? nodes[k - pre] : nodes[n - 1] + 1;
+        slot_rots(m, off, A, k % 3, node);
+        if (k < 1) continue;
+        int step = k - 1 - pre; /* the path's step from node `step` to `step + 1` */
+        if (n >= 2 && (step == 0 || step == n - 2))
+            for (int i = 0; i < A->nrot; i++) {
+                if (!(A->vref[i] > 0)) continue;
+                double w = slot_speed(A, i, (k - 1) % 3, k % 3) / A->vref[i];
+                if (w > best) best = w;
+            }
+        if (k < 2) continue;
+        for (int i = 0; i < A->nrot; i++) {
+            if (!(A->ref[i] > 0)) continue;
+            double a = slot_accel(A, i, (k - 2) % 3, (k - 1) % 3, k % 3) / A->ref[i];
+            if (a > best) best = a;
         }
+    }
     return best;
 }
 
@@ -636,23 +734,16 @@ static int rank_paths(const gpm_model_t *m, const gpm_pipeline_opts_t *o, const 
      * Dijkstra still finds the cheapest path of each (start, end) pair by the sum; the pairs'
      * paths are then ranked by this cost. */
     {
-        double *aw = gpm_malloc((size_t)m->Y.cols + 1, sizeof *aw);
-        if (!aw) {
-            rc = GPM_ENOMEM;
-            goto done;
-        }
-        if ((rc = accel_reference(m, aw)) < 0) {
-            free(aw);
-            goto done;
-        }
+        accel_ref_t aw;
+        if ((rc = accel_reference(m, &aw)) < 0) goto done;
         for (size_t k = 0; k < *nall; k++) {
             int nn = (*all)[k].n_nodes;
-            double acc = o->w_accel > 0 ? path_accel(m, off, aw, (*all)[k].nodes, nn) : 0;
+            double acc = o->w_accel > 0 ? path_accel(m, off, &aw, (*all)[k].nodes, nn) : 0;
             gpm_log(GPM_LOG_DEBUG, "graph: path %d -> %d, %d nodes: eq. (2) %.4g per step, acceleration %.3g x p99",
                     (*all)[k].start, (*all)[k].end, nn, (*all)[k].cost / (nn > 1 ? nn - 1 : 1), acc);
             (*all)[k].cost = (*all)[k].cost / (nn > 1 ? nn - 1 : 1) + o->w_accel * acc;
         }
-        free(aw);
+        accel_ref_free(&aw);
         /* one path per (start, end) pair, as before: the cheapest by this cost */
         if (*nall > 1) qsort(*all, *nall, sizeof **all, cmp_by_start);
         size_t w = 0;

@@ -27,9 +27,11 @@
  *    blend mixes and the target frames it mixes them with; the GPM_GRAPH_KEEP_PER_ENDPOINT
  *    cheapest (cost, candidate index) are kept.
  *  - GPM_METHOD_GPMGM ranks the paths of an end point by their cost per step (the summed
- *    junction, start and end terms over nnodes - 1) plus w_accel times the path's largest pose
- *    acceleration: max over its frames and pose dims of |second difference| over that dim's p99
- *    in the sequences' own frames, so that a longer blend wins when it is smoother. With the
+ *    junction, start and end terms over nnodes - 1) plus w_accel times the path's roughness: the
+ *    largest joint angular acceleration (eval.h (ii), the root left out) over that joint's p99 in
+ *    the sequences' own frames, over the path extended by the sample frame before and after it,
+ *    and the largest joint speed over its p99 on the path's first and last step (eval's seams),
+ *    so that a longer blend wins when it is smoother. With the
  *    candidate graph (the default) the ranked paths are the candidates' own paths (source frame,
  *    its points, target frame, priced by eq. (2) on the same graph): Dijkstra's cheapest path of
  *    a (start, end) pair could also hop between samples of one action, jumps in the clip; with

@@ -34,7 +34,7 @@ void gpm_pipeline_opts_init(gpm_pipeline_opts_t *o)
     o->lead_in = 30;
     o->lead_out = 30;
     o->lead_in_s = o->lead_out_s = -1;
-    o->w_accel = 1;
+    o->w_accel = 10;
     o->graph_free = 0;
     o->decode_fo = 0;
     o->min_action_s = 0.5;

@@ -90,8 +90,9 @@ typedef struct {
     int graph_free;               /* gpmgm: 1 = the paper's graph, any nearby latent points join
                                    * (samples of any action, points of different candidates);
                                    * 0 = a path runs along one candidate [0] */
-    double w_accel;               /* gpmgm: weight of the latent acceleration next to eq. (2)'s mean
-                                   * junction cost (graph_stage.h) [1] */
+    double w_accel;               /* gpmgm: weight of the path's largest joint acceleration (and
+                                   * seam speed) over the sources' p99 next to eq. (2)'s mean
+                                   * junction cost (graph_stage.h) [10] */
     /* prune */
     gpm_prune_opts_t prune;        /* per_pair is N^p [1]; keep_candidates [0] */
     /* export */

@@ -11,6 +11,7 @@
 void gpm_footplant_opts_init(gpm_footplant_opts_t *o)
 {
     o->release = 0.2;
+    o->release_speed = 0.25;
     o->reach = 0.995;
 }
 
@@ -34,14 +35,21 @@ static int root_joint(const gpm_skeleton_t *s, int col[3])
     return -1;
 }
 
+/* Whether foot k holds a point at frame t (its ankle, or its toe when it has one). */
+static int held_k(const unsigned char *contact, int np, int k, int has_toe, int t)
+{
+    return contact[(size_t)t * np + 2 * k] || (has_toe && contact[(size_t)t * np + 2 * k + 1]);
+}
+
 int gpm_footplant_apply(gpm_clip_t *c, const gpm_feet_t *f, const double *floor, const unsigned char *contact,
                         const gpm_footplant_opts_t *o, unsigned char *hold, gpm_footplant_stats_t *st)
 {
     gpm_footplant_stats_t dummy;
     if (!st) st = &dummy;
     memset(st, 0, sizeof *st);
-    if (!(o->release >= 0 && o->release < 60) || !(o->reach > 0 && o->reach <= 1))
-        return gpm_error(GPM_EUSAGE, "foot cleanup: release %g s, reach %g", o->release, o->reach);
+    if (!(o->release >= 0 && o->release < 60) || !(o->reach > 0 && o->reach <= 1) || !(o->release_speed >= 0))
+        return gpm_error(GPM_EUSAGE, "foot cleanup: release %g s at %g m/s, reach %g", o->release, o->release_speed,
+                         o->reach);
     const gpm_skeleton_t *s = c->skel;
     int n = c->nframes, np = f->npoints, nf = f->nfeet, up = s->up, col[3];
     if (hold) memset(hold, 0, (size_t)n * (size_t)nf);
@@ -49,19 +57,23 @@ int gpm_footplant_apply(gpm_clip_t *c, const gpm_feet_t *f, const double *floor,
     int rj = root_joint(s, col);
     if (rj < 0) return gpm_error(GPM_EUSAGE, "foot cleanup: the skeleton has no joint with three position channels");
     double *pts = NULL, *D = gpm_calloc((size_t)n * (size_t)nf * 3 + 1, sizeof *D);
+    double *bend = gpm_calloc((size_t)n * (size_t)nf * 3 + 1, sizeof *bend);
     double *drop = gpm_calloc((size_t)n + 1, sizeof *drop), *need = gpm_calloc((size_t)n + 1, sizeof *need);
     double *pos = gpm_malloc((size_t)s->njoints, 12 * sizeof *pos);
     unsigned char *held = gpm_calloc((size_t)n + 1, 1);
+    double *lneed = gpm_calloc((size_t)n + 1, sizeof *lneed), *lift_s = gpm_calloc((size_t)n + 1, sizeof *lift_s);
     int rc = GPM_ENOMEM;
-    if (!D || !drop || !need || !pos || !held) goto done;
+    if (!D || !bend || !drop || !need || !pos || !held || !lneed || !lift_s) goto done;
     if ((rc = gpm_contact_track(c, f, &pts)) < 0) goto done;
     int E = (int)lround(o->release / c->frame_time);
+    const double unit = gpm_contact_unit(s);
     double *rot = pos + 3 * (size_t)s->njoints;
 
     /* 1. the ankle corrections D (n x nf x 3) */
     for (int k = 0; k < nf; k++) {
         int pa = 2 * k, pt = 2 * k + 1, has_toe = f->toe[k] >= 0;
-        int mode = 0, last = -1; /* 0 none, 1 ankle held, 2 toe held; last: frame a contact ended */
+        int mode = 0, last = -1, Ek = E; /* 0 none, 1 ankle held, 2 toe held; last: frame a contact
+                                          * ended; Ek: frames its correction eases out over */
         double anchor[3] = {0, 0, 0}, dend[3] = {0, 0, 0};
         for (int t = 0; t < n; t++) {
             int ca = contact[(size_t)t * np + pa], ct = has_toe && contact[(size_t)t * np + pt];
@@ -82,8 +94,8 @@ int gpm_footplant_apply(gpm_clip_t *c, const gpm_feet_t *f, const double *floor,
                 for (int i = 0; i < 3; i++) d[i] = anchor[i] - pts[((size_t)t * np + p) * 3 + i];
                 held[t] = 1;
                 if (hold) hold[(size_t)t * nf + k] = (unsigned char)nm;
-            } else if (last >= 0 && t - last < E) {
-                double w = 1 - ease((double)(t - last) / E);
+            } else if (last >= 0 && t - last < Ek) {
+                double w = 1 - ease((double)(t - last) / Ek);
                 for (int i = 0; i < 3; i++) d[i] = w * dend[i];
             }
             mode = nm;
@@ -96,11 +108,38 @@ int gpm_footplant_apply(gpm_clip_t *c, const gpm_feet_t *f, const double *floor,
                 double hgt = pts[((size_t)t * np + pp) * 3 + up] + d[up];
                 if (floor[pp] - hgt > lift) lift = floor[pp] - hgt;
             }
-            d[up] += lift;
             if (nm) {
+                d[up] += lift;
                 memcpy(dend, d, sizeof dend);
                 last = t;
+                /* A large correction eases out over longer than `release`, so the foot returns
+                 * at most o->release_speed (the quintic's peak speed is 1.875 x the mean): a
+                 * 5 cm correction released in 0.2 s swung the knee at 2x the sources' p99
+                 * acceleration on Bandai turn -> run. */
+                double len = sqrt(dend[0] * dend[0] + dend[1] * dend[1] + dend[2] * dend[2]) * unit;
+                Ek = E;
+                if (o->release_speed > 0 && 1.875 * len / o->release_speed > Ek * c->frame_time)
+                    Ek = (int)ceil(1.875 * len / o->release_speed / c->frame_time);
+            } else {
+                lneed[t] = lift;
             }
+        }
+        /* A swinging foot is raised by a smooth upper envelope (over `release`) of what each
+         * frame needs: raised by exactly what it needs, frame by frame, a blended foot that dips
+         * 6 cm below the floor for five frames bent the knee at 2x the sources' p99 acceleration
+         * (Bandai turn -> run). The envelope stays inside the swing: a held foot is not moved. */
+        for (int t = 0; t < n; t++) {
+            if (!(lneed[t] > 0)) continue;
+            for (int u = t - E; u <= t + E; u++) {
+                if (u < 0 || u >= n || held_k(contact, np, k, has_toe, u)) continue;
+                double v = lneed[t] * (E > 0 ? 1 - ease(fabs((double)(u - t)) / (E + 1)) : 1);
+                if (v > lift_s[u]) lift_s[u] = v;
+            }
+        }
+        for (int t = 0; t < n; t++) {
+            double *d = D + ((size_t)t * nf + k) * 3;
+            d[up] += lift_s[t];
+            lneed[t] = lift_s[t] = 0;
             double sh = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
             if (sh > st->max_shift) st->max_shift = sh;
         }
@@ -113,6 +152,8 @@ int gpm_footplant_apply(gpm_clip_t *c, const gpm_feet_t *f, const double *floor,
         for (int k = 0; k < nf; k++) {
             const double *H = pos + 3 * f->hip[k], *K = pos + 3 * f->knee[k], *A = pos + 3 * f->ankle[k];
             const double *d = D + ((size_t)t * nf + k) * 3;
+            double *bv = bend + ((size_t)t * nf + k) * 3;
+            if (gpm_leg_bend(H, K, A, bv) < GPM_LEG_STRAIGHT) bv[0] = bv[1] = bv[2] = 0;
             double l1 = 0, l2 = 0, w[3], r2 = 0;
             for (int i = 0; i < 3; i++) {
                 l1 += (K[i] - H[i]) * (K[i] - H[i]);
@@ -126,6 +167,27 @@ int gpm_footplant_apply(gpm_clip_t *c, const gpm_feet_t *f, const double *floor,
             if (dd > need[t]) need[t] = dd;
         }
     }
+    /* A knee the motion holds straight (a blend between two straight legs) has no bend plane:
+     * take the nearest frame's where the knee is bent (the default, "backwards in world axes",
+     * bent the knees of a figure facing sideways the wrong way on Bandai turn -> run). */
+    for (int k = 0; k < nf; k++)
+        for (int t = 0; t < n; t++) {
+            double *bv = bend + ((size_t)t * nf + k) * 3;
+            if (bv[0] != 0 || bv[1] != 0 || bv[2] != 0) continue;
+            for (int r = 1; r < n; r++) {
+                const double *b0 = t - r >= 0 ? bend + ((size_t)(t - r) * nf + k) * 3 : NULL;
+                const double *b1 = t + r < n ? bend + ((size_t)(t + r) * nf + k) * 3 : NULL;
+                if (b0 && (b0[0] != 0 || b0[1] != 0 || b0[2] != 0)) {
+                    memcpy(bv, b0, 3 * sizeof *bv);
+                    break;
+                }
+                if (b1 && (b1[0] != 0 || b1[1] != 0 || b1[2] != 0)) {
+                    memcpy(bv, b1, 3 * sizeof *bv);
+                    break;
+                }
+                if (!b0 && !b1) break;
+            }
+        }
     for (int t = 0; t < n; t++) {
         if (!(need[t] > 0)) continue;
         for (int u = t - E; u <= t + E; u++) {
@@ -159,7 +221,9 @@ int gpm_footplant_apply(gpm_clip_t *c, const gpm_feet_t *f, const double *floor,
             double target[3];
             for (int i = 0; i < 3; i++) target[i] = pts[((size_t)t * np + 2 * k) * 3 + i] + d[i];
             gpm_leg_t leg = {f->hip[k], f->knee[k], f->ankle[k]};
-            double left = gpm_leg_ik(s, &leg, target, NULL, o->reach, 1, fr);
+            const double *bv = bend + ((size_t)t * nf + k) * 3;
+            double left = gpm_leg_ik(s, &leg, target, bv[0] != 0 || bv[1] != 0 || bv[2] != 0 ? bv : NULL, o->reach,
+                                     1, fr);
             if (left < 0) {
                 rc = (int)left;
                 goto done;
@@ -171,10 +235,13 @@ int gpm_footplant_apply(gpm_clip_t *c, const gpm_feet_t *f, const double *floor,
 done:
     free(pts);
     free(D);
+    free(bend);
     free(drop);
     free(need);
     free(pos);
     free(held);
+    free(lneed);
+    free(lift_s);
     return rc;
 }
 

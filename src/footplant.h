@@ -8,8 +8,10 @@
  *    contact into the floor (heel rise), the foot is moved so the toe stays at its anchor. An anchor is where the point is
  *    when that mode starts, plus the offset the foot had in the frame before, so the correction
  *    is continuous; a foot planted at the first contact frame stays exactly there.
- *  - after a contact ends the correction eases back to zero over `release` seconds (quintic).
- *  - the foot is raised wherever a contact point would go below its floor.
+ *  - after a contact ends the correction eases back to zero over `release` seconds (quintic), or
+ *    longer where it would return faster than `release_speed`.
+ *  - the foot is raised wherever a contact point would go below its floor (out of contact: by a
+ *    smooth upper envelope over `release` of what each frame needs).
  * The root is lowered, by a smooth upper envelope over `release` of what each frame needs, so
  * that each leg reaches its target within `reach` of its full length; then two-link IK
  * (legik.h) puts each ankle on its target and keeps the foot's world orientation. */
@@ -20,6 +22,8 @@
 
 typedef struct {
     double release; /* seconds over which a released foot's correction eases out [0.2] */
+    double release_speed; /* m/s: a larger correction eases out over longer, so that the foot
+                           * returns at most this fast (0: always `release`) [0.25] */
     double reach;   /* share of a leg's full length the IK may use [0.995] */
 } gpm_footplant_opts_t;
 

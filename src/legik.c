@@ -36,6 +36,22 @@ void gpm_rot_between(const double a[3], const double b[3], double R[9])
     gpm_expmap_to_mat(v, R);
 }
 
+double gpm_leg_bend(const double H[3], const double K[3], const double A[3], double v[3])
+{
+    double u[3], sh[3];
+    for (int i = 0; i < 3; i++) {
+        u[i] = H[i] - K[i];
+        sh[i] = A[i] - K[i];
+    }
+    double l1 = norm3(u), l2 = norm3(sh);
+    if (!(l1 > 0) || !(l2 > 0)) return 0;
+    double su = dot3(sh, u) / (l1 * l2), t[3];
+    for (int i = 0; i < 3; i++) t[i] = sh[i] / l2 - su * u[i] / l1;
+    double n = norm3(t);
+    for (int i = 0; i < 3 && n > 0; i++) v[i] = t[i] / n;
+    return n;
+}
+
 /* World rotation of joint j's parent (identity for a root). */
 static const double *parent_rot(const gpm_skeleton_t *s, int j, const double *rot, const double *I)
 {
@@ -83,10 +99,10 @@ double gpm_leg_ik(const gpm_skeleton_t *s, const gpm_leg_t *leg, const double ta
         double dmax = reach * (l1 + l2), dmin = fabs(l1 - l2) * 1.0001 + 1e-9;
         d = d > dmax ? dmax : d < dmin ? dmin : d;
         for (int i = 0; i < 3; i++) u[i] /= l1;
-        /* the bend direction: the shank's part across the thigh */
-        double v[3], su = dot3(sh, u);
-        for (int i = 0; i < 3; i++) v[i] = sh[i] / l2 - su / l2 * u[i];
-        if (norm3(v) < 1e-6) {
+        double v[3];
+        /* a leg within ~1 degree of straight has no plane of its own: numerical noise would pick
+         * it, and a blend that clamps a knee straight then had it bent backwards by the IK */
+        if (gpm_leg_bend(H, K, A, v) < (bend ? GPM_LEG_STRAIGHT : 1e-6)) {
             double b[3] = {0, 0, 0};
             if (bend) memcpy(b, bend, sizeof b);
             else b[(s->up + 1) % 3] = -1;

@@ -5,8 +5,10 @@
  * (SCA 2002): the knee bends in the leg's current plane until the hip-ankle distance is the
  * hip-target distance (capped at `reach` of the leg's full length, so the knee never snaps
  * straight), then the thigh turns about the hip by the smallest rotation that takes the ankle to
- * the target. When the leg is straight its plane is taken from `bend` (the direction the shank
- * should move to bend the knee, e.g. backwards). Joints with fewer than three rotation channels
+ * the target. When the leg is straight (its shank's part across the thigh below
+ * GPM_LEG_STRAIGHT of its length, about 1 degree of bend, with `bend` given; exactly straight
+ * without) its plane is taken from `bend` (the direction the shank should move to bend the knee,
+ * e.g. backwards; gpm_leg_bend of a frame where the knee is bent). Joints with fewer than three rotation channels
  * (an ASF hinge knee) get the nearest rotation they can express, so the solve is repeated a few
  * times; the foot keeps its world orientation when asked. */
 #ifndef GPM_LEGIK_H
@@ -25,6 +27,13 @@ typedef struct {
  * negative status (GPM_ENOMEM, GPM_EUSAGE for a chain that is not hip -> knee -> ankle). */
 double gpm_leg_ik(const gpm_skeleton_t *s, const gpm_leg_t *leg, const double target[3], const double *bend,
                   double reach, int keep_foot, double *frame);
+
+#define GPM_LEG_STRAIGHT 0.02
+
+/* The bend direction of a leg whose hip, knee and ankle are at H, K, A: the shank's part across
+ * the thigh over the shank's length into v (unit length when the leg is bent). Returns that part's
+ * length (0 for a straight leg, < GPM_LEG_STRAIGHT within about a degree of straight). */
+double gpm_leg_bend(const double H[3], const double K[3], const double A[3], double v[3]);
 
 /* Rotation matrix R taking direction a to direction b by the smallest angle (identity for a zero
  * vector). */

@@ -126,6 +126,60 @@ static void test_leg_ik_reaches(void **state)
     gpm_clip_destroy(c);
 }
 
+/* A knee within a degree of straight has no bend plane of its own: the IK bends it the way `bend` says (a blend that
+ * held a Bandai knee straight had it bent backwards by the world-axis default), whichever way that
+ * is, and gpm_leg_bend reads the direction back. */
+static void test_leg_ik_straight_knee_bends_as_told(void **state)
+{
+    (void)state;
+    gpm_clip_t *c = fx_synth(GPM_SYNTH_WALK, 1.0, 3);
+    gpm_feet_t f;
+    assert_int_equal(gpm_feet_find(c->skel, NULL, &f), 2);
+    const gpm_skeleton_t *s = c->skel;
+    gpm_leg_t leg = {f.hip[0], f.knee[0], f.ankle[0]};
+    double pos[3 * 64], rot[9 * 64], v[3];
+    assert_true(s->njoints <= 64);
+    for (int sign = -1; sign <= 1; sign += 2) {
+        double *fr = gpm_malloc((size_t)s->nchan, sizeof *fr);
+        assert_non_null(fr);
+        memcpy(fr, c->data + 5 * (size_t)s->nchan, (size_t)s->nchan * sizeof *fr);
+        const gpm_joint_t *K = &s->joints[leg.knee];
+        /* half a degree of bend about the knee's first rotation axis: within GPM_LEG_STRAIGHT, so
+         * `bend` decides, for one of the two signs against that half degree */
+        int first = 1;
+        for (int k = 0; k < K->nchan; k++)
+            if (K->chan[k] >= GPM_CH_XROT && K->chan[k] <= GPM_CH_ZROT) {
+                fr[K->chan0 + k] = first ? 0.5 * M_PI / 180 : 0; /* radians */
+                first = 0;
+            }
+        gpm_skeleton_fk(s, fr, pos, rot);
+        assert_true(gpm_leg_bend(pos + 3 * leg.hip, pos + 3 * leg.knee, pos + 3 * leg.ankle, v) < GPM_LEG_STRAIGHT);
+        /* a target 10% nearer the hip along the leg, and a bend across it: the lateral axis */
+        double target[3], bend[3] = {0, 0, 0};
+        for (int i = 0; i < 3; i++) target[i] = pos[3 * leg.hip + i] + 0.9 * (pos[3 * leg.ankle + i] - pos[3 * leg.hip + i]);
+        bend[(s->up + 2) % 3] = sign;
+        double left = gpm_leg_ik(s, &leg, target, bend, 0.995, 1, fr);
+        assert_true(left >= 0 && left < 1e-6);
+        gpm_skeleton_fk(s, fr, pos, rot);
+        assert_true(gpm_leg_bend(pos + 3 * leg.hip, pos + 3 * leg.knee, pos + 3 * leg.ankle, v) > 0.1);
+        /* the bend across the final thigh */
+        double u[3], e[3], nu = 0, bu = 0, ne = 0, dot = 0;
+        for (int i = 0; i < 3; i++) {
+            u[i] = pos[3 * leg.hip + i] - pos[3 * leg.knee + i];
+            nu += u[i] * u[i];
+        }
+        for (int i = 0; i < 3; i++) bu += bend[i] * u[i] / sqrt(nu);
+        for (int i = 0; i < 3; i++) {
+            e[i] = bend[i] - bu * u[i] / sqrt(nu);
+            ne += e[i] * e[i];
+        }
+        for (int i = 0; i < 3; i++) dot += v[i] * e[i] / sqrt(ne);
+        assert_true(dot > 0.99);
+        free(fr);
+    }
+    gpm_clip_destroy(c);
+}
+
 /* A planted foot through a constructed blend: the walk with its root pushed 12 cm sideways and
  * 3 cm down over one second, as a blend between two takes whose trajectories differ would; the
  * contacts come from the clean walk. After the cleanup every held point stays where its hold
@@ -207,6 +261,7 @@ int main(void)
         cmocka_unit_test(test_detector_known_contacts),
         cmocka_unit_test(test_feet_found),
         cmocka_unit_test(test_leg_ik_reaches),
+        cmocka_unit_test(test_leg_ik_straight_knee_bends_as_told),
         cmocka_unit_test(test_footplant_holds_through_blend),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -131,7 +131,8 @@ static const popt_t popts[] = {
      "gpmgm: candidate (a path runs along one candidate) or free (the paper's:\n"
      "                            any nearby latent points join)"},
     {"w-accel", required_argument, O_WACC, "W", U_GRAPH,
-     "gpmgm: weight of the latent acceleration beside the mean junction cost"},
+     "gpmgm: weight of the path's largest joint acceleration (over the sources'\n"
+     "                            p99) beside eq. (2)'s mean junction cost"},
     {"min-action", required_argument, O_MINACT, "T", U_ENDPOINTS | U_INTERPOLATE | U_GRAPH,
      "no transition within T of a clip end (0.5s, 15f; a third of a clip\n"
      "                            shorter than 3 T), so that both actions are on screen"},

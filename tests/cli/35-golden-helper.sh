@@ -29,7 +29,7 @@ gh_case 0 "model value within tol" $M '269s/<theta>1 1 100</<theta>1 1 100.00000
 gh_case 1 "model element renamed" $M 's/<theta>\(.*\)<\/theta>/<thetax>\1<\/thetax>/' --tol 1e-5
 gh_case 1 "model attribute renamed" $M '3s/ iterations=/ iters=/' --tol 1e-5
 gh_case 1 "clip value beyond tol" $C '150s/^\([0-9-]*\)\.\([0-9]\)/\1.9\2/' --tol 1e-4
-gh_case 0 "clip value within tol" $C '150s/^\([0-9-]*\.[0-9]*\)[0-9] /\10 /' --tol 1e-1
+gh_case 0 "clip value within tol" $C '150s/^\([0-9-]*\.[0-9]*\) /\11 /' --tol 1e-1  # one more digit: 1e-7 off, whatever the value
 gh_case 1 "clip joint renamed" $C 's/JOINT LeftLeg$/JOINT LeftKnee/' --tol 1e-4
 gh_case 1 "clip frame dropped" $C '$d' --tol 1e-4
 gh_case 1 "clip frame count" $C 's/^Frames: \([0-9]*\)/Frames: 1\1/' --tol 1e-4
