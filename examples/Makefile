@@ -35,8 +35,9 @@ plots: $(PLOTS)
 # The final model keeps only the kept paths' candidates; the project stage's file has them all.
 $(OUT)/latent.svg: $(GPMGM_MODEL) $(OUT)/project.xml
 	$(gpmgm_q)$(GPMGM) plot $< --latent $@ --candidates-from $(OUT)/project.xml
-$(OUT)/strip.svg: $(GPMGM_MODEL)
-	$(gpmgm_q)$(GPMGM) plot $< --strip $@ --path 1
+# The strip draws the clip as export wrote it (the feet after the cleanup).
+$(OUT)/strip.svg: $(GPMGM_MODEL) $(GPMGM_INDEX)
+	$(gpmgm_q)$(GPMGM) plot $< --strip $@ --path 1 -d $(OUT)/clips
 
 # Authoring: a clip composed from an action script (its timing report .tsv is written last: the
 # target), then the page showing every transition and the composed clip moving. jog / walk / jog:

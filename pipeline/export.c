@@ -198,6 +198,63 @@ int gpm_export_clip_name(const gpm_model_t *m, int p, char *buf, size_t size)
     return 0;
 }
 
+/* Path p's clip as export writes it: the path clip with lead_in / lead_out frames (fom: --decode
+ * fo, else NULL), then the foot cleanup when feet has any (feet and floor from
+ * gpm_export_feet). fs (may be NULL) receives the cleanup's figures. */
+static int written_clip(const gpm_model_t *m, int p, int lead_in, int lead_out, const gpm_prior_t *fom,
+                        const gpm_feet_t *feet, const double *floor, gpm_clip_t **out, gpm_export_info_t *in,
+                        gpm_footplant_stats_t *fs)
+{
+    gpm_contact_opts_t co;
+    gpm_footplant_opts_t fo;
+    gpm_footplant_stats_t dummy;
+    gpm_contact_opts_init(&co);
+    gpm_footplant_opts_init(&fo);
+    if (fs) memset(fs, 0, sizeof *fs);
+    int rc = gpm_export_path_clip_fo(m, p, lead_in, lead_out, fom, out, in);
+    if (rc < 0 || !feet || feet->nfeet == 0) return rc;
+    if ((rc = gpm_footplant_fix(*out, feet, floor, &co, &fo, fs ? fs : &dummy)) < 0) {
+        gpm_clip_destroy(*out);
+        *out = NULL;
+    }
+    return rc;
+}
+
+/* The lead-in and lead-out o asks, in frames of m. */
+static void leads(const gpm_model_t *m, const gpm_pipeline_opts_t *o, int *lead_in, int *lead_out)
+{
+    double ft = m->layout.frame_time > 0 ? m->layout.frame_time : 1.0 / 30;
+    *lead_in = o->lead_in_s >= 0 ? (int)lround(o->lead_in_s / ft) : o->lead_in;
+    *lead_out = o->lead_out_s >= 0 ? (int)lround(o->lead_out_s / ft) : o->lead_out;
+}
+
+int gpm_export_written_clip(const gpm_model_t *m, int p, const gpm_pipeline_opts_t *o, gpm_clip_t **out,
+                            gpm_export_info_t *info)
+{
+    gpm_pipeline_opts_t dflt;
+    gpm_feet_t feet;
+    gpm_contact_opts_t co;
+    gpm_prior_t *fom = NULL;
+    double floor[GPM_CONTACT_MAX_POINTS];
+    int lead_in, lead_out, rc = 0;
+    *out = NULL;
+    if (!o) {
+        gpm_pipeline_opts_init(&dflt);
+        o = &dflt;
+    }
+    if (!m || m->stage != GPM_STAGE_REFIT)
+        return gpm_error(GPM_EUSAGE, "export: the model is at stage %s, expected refit",
+                         m && gpm_model_stage_name(m->stage) ? gpm_model_stage_name(m->stage) : "?");
+    gpm_contact_opts_init(&co);
+    feet.nfeet = 0;
+    leads(m, o, &lead_in, &lead_out);
+    if (o->foot_fix && (rc = gpm_export_feet(m, o->feet, &co, &feet, floor)) < 0) return rc;
+    if (o->decode_fo && (rc = gpm_prior_init(m, GPM_PRIOR_REFIT, &fom)) < 0) return rc;
+    rc = written_clip(m, p, lead_in, lead_out, fom, &feet, floor, out, info, NULL);
+    gpm_prior_destroy(fom);
+    return rc;
+}
+
 /* mkdir -p */
 static int make_dirs(const char *dir)
 {
@@ -336,14 +393,12 @@ int gpm_stage_export(const gpm_model_t *m, const gpm_pipeline_opts_t *o, const c
                            "leave_s\tleave_s_to_end\tenter_s\tenter_s_to_end\n"));
     if (m->npaths == 0) gpm_log(GPM_LOG_WARN, "export: the model keeps no paths: the index lists no clips");
     double ft = m->layout.frame_time > 0 ? m->layout.frame_time : 1.0 / 30;
-    int lead_in = o->lead_in_s >= 0 ? (int)lround(o->lead_in_s / ft) : o->lead_in;
-    int lead_out = o->lead_out_s >= 0 ? (int)lround(o->lead_out_s / ft) : o->lead_out;
+    int lead_in, lead_out;
     gpm_feet_t feet;
     gpm_contact_opts_t co;
-    gpm_footplant_opts_t fo;
     double floor[GPM_CONTACT_MAX_POINTS];
+    leads(m, o, &lead_in, &lead_out);
     gpm_contact_opts_init(&co);
-    gpm_footplant_opts_init(&fo);
     feet.nfeet = 0;
     if (o->foot_fix && m->npaths > 0) {
         PUT(gpm_export_feet(m, o->feet, &co, &feet, floor));
@@ -371,7 +426,8 @@ int gpm_stage_export(const gpm_model_t *m, const gpm_pipeline_opts_t *o, const c
             goto done;
         }
         gpm_export_info_t in;
-        PUT(gpm_export_path_clip_fo(m, p, lead_in, lead_out, fom, &clip, &in));
+        gpm_footplant_stats_t fs;
+        PUT(written_clip(m, p, lead_in, lead_out, fom, &feet, floor, &clip, &in, &fs));
         const gpm_model_seq_t *SA = &m->seq[in.source_seq], *SB = &m->seq[in.target_seq];
         if (in.lead_in < lead_in && !warned[2 * in.source_seq]) {
             warned[2 * in.source_seq] = 1;
@@ -388,8 +444,6 @@ int gpm_stage_export(const gpm_model_t *m, const gpm_pipeline_opts_t *o, const c
                     (SB->nframes - 1 - in.target_frame) * ft, names[p], in.lead_out * ft, SB->action, lead_out * ft);
         }
         if (feet.nfeet > 0) {
-            gpm_footplant_stats_t fs;
-            PUT(gpm_footplant_fix(clip, &feet, floor, &co, &fo, &fs));
             double u = gpm_contact_unit(clip->skel) * 1000;
             gpm_log(GPM_LOG_INFO, "export: %s: feet held in %d of %d frames, ankles moved up to %.1f mm, root lowered "
                                   "up to %.1f mm, an ankle left up to %.1f mm from its target",

@@ -66,6 +66,13 @@ int gpm_export_feet(const gpm_model_t *m, const char *spec, const gpm_contact_op
 int gpm_export_path_clip_fo(const gpm_model_t *m, int p, int lead_in, int lead_out, const gpm_prior_t *fo,
                             gpm_clip_t **out, gpm_export_info_t *info) GPM_RESULT_USED;
 
+/* Path p's clip exactly as gpm_stage_export writes it with options o (NULL: the defaults): its
+ * lead-in and lead-out, --decode, and the foot cleanup (feet and floor from m's sources). m at
+ * stage REFIT. *out: free with gpm_clip_destroy. What `gpmgm plot --strip` draws from a refit
+ * model. 0 or a negative status. */
+int gpm_export_written_clip(const gpm_model_t *m, int p, const gpm_pipeline_opts_t *o, gpm_clip_t **out,
+                            gpm_export_info_t *info) GPM_RESULT_USED;
+
 /* The file name of path p ("walk-jog-1.bvh") into buf. 0, or GPM_EUSAGE when it does not fit. */
 int gpm_export_clip_name(const gpm_model_t *m, int p, char *buf, size_t size) GPM_RESULT_USED;
 

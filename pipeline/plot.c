@@ -42,6 +42,9 @@ void gpm_plot_opts_init(gpm_plot_opts_t *o)
     o->lead = 9;
     o->figure_height = 150;
     o->context = NULL;
+    o->clip = NULL;
+    o->clip_lead_in = 0;
+    o->clip_name = NULL;
 }
 
 int gpm_plot_opts_check(const gpm_plot_opts_t *o)
@@ -576,7 +579,9 @@ static void strip_side_view(strip_t *st, const gpm_clip_t *clip, double *wpos, d
             double uu = wpos[3 * j + st->up];
             st->pts[((size_t)t * st->sk->njoints + j) * 2] = f;
             st->pts[((size_t)t * st->sk->njoints + j) * 2 + 1] = uu;
-            if (t % st->o->every == 0) {
+            int above = 0; /* a static joint above the trajectory joint is not drawn */
+            for (int a = st->sk->joints[st->tj].parent; a >= 0 && !above; a = st->sk->joints[a].parent) above = a == j;
+            if (t % st->o->every == 0 && !above) {
                 st->fmin = fmin(st->fmin, f);
                 st->fmax = fmax(st->fmax, f);
                 st->umin = fmin(st->umin, uu);
@@ -591,7 +596,7 @@ static void strip_side_view(strip_t *st, const gpm_clip_t *clip, double *wpos, d
 static int strip_far_side(strip_t *st, double *wpos)
 {
     double *rest = gpm_malloc((size_t)st->sk->nchan + 1, sizeof(double));
-    st->far = gpm_calloc((size_t)st->sk->njoints, 1);
+    st->far = gpm_calloc((size_t)st->sk->njoints + 1, 1);
     if (!rest || !st->far) {
         free(rest);
         return GPM_ENOMEM;
@@ -633,8 +638,18 @@ static int strip_head(gpm_str_t *out, const strip_t *st)
     S(" -&gt; ");
     E(st->Pa->to >= 0 && st->Pa->to < st->m->nseq ? st->m->seq[st->Pa->to].action : "?");
     F(" (rank %d)</text>\n<text x=\"20\" y=\"36\" font-family=\"sans-serif\" font-size=\"11\">%d path frames, "
-      "%d source and %d target frames around them; every %d frames; side view</text>\n",
+      "%d source and %d target frames around them; every %d frames; side view; ",
       st->Pa->rank + 1, st->n, st->before, st->after, st->o->every);
+    if (st->o->clip) {
+        S("the clip as written");
+        if (st->o->clip_name) {
+            S(", ");
+            E(st->o->clip_name);
+        }
+    } else {
+        S("the path's poses (before export's foot cleanup)");
+    }
+    S("</text>\n");
     /* Ground line at the lowest drawn joint. */
     double ground = st->top + st->o->figure_height;
     S("<line x1=\"");
@@ -691,6 +706,11 @@ static int strip_figures(gpm_str_t *out, const strip_t *st)
             for (int j = 0; j < st->sk->njoints; j++) {
                 int pj = st->sk->joints[j].parent;
                 if (pj < 0 || st->far[j] != side) continue;
+                /* a bone from a joint above the trajectory joint (Bandai's static joint_Root at
+                 * the origin) would cross the page: each figure stands in its own heading frame */
+                int above = 0;
+                for (int a = st->sk->joints[st->tj].parent; a >= 0 && !above; a = st->sk->joints[a].parent) above = a == pj;
+                if (above) continue;
                 const double *a = st->pts + ((size_t)t * st->sk->njoints + pj) * 2, *b = st->pts + ((size_t)t * st->sk->njoints + j) * 2;
                 S(firstseg ? "M" : " M");
                 XY(cx + a[0] * st->sc, ground - (a[1] - st->umin) * st->sc);
@@ -760,6 +780,20 @@ int gpm_plot_strip(const gpm_model_t *m, int path, const gpm_plot_opts_t *o, gpm
         int rest = m->seq[st.lseg].nframes - 1 - st.lrow;
         st.after = rest < o->lead ? rest : o->lead;
     }
+    if (o->clip) {
+        /* the clip as written: its lead-in, the path's frames, its lead-out */
+        const gpm_clip_t *C = o->clip;
+        int rest = C->nframes - o->clip_lead_in - n;
+        if (o->clip_lead_in < 0 || rest < 0)
+            return gpm_error(GPM_EUSAGE, "plot: the clip's %d frames do not hold a lead-in of %d and the path's %d frames",
+                             C->nframes, o->clip_lead_in, n);
+        if (C->skel->njoints != sk->njoints)
+            return gpm_error(GPM_EUSAGE, "plot: the clip has %d joints, the model's skeleton %d", C->skel->njoints,
+                             sk->njoints);
+        if (st.before > o->clip_lead_in) st.before = o->clip_lead_in;
+        if (st.after > rest) st.after = rest;
+        sk = st.sk = C->skel;
+    }
     int T = st.T = st.before + n + st.after;
     st.seg = gpm_malloc((size_t)T, sizeof(int));
     st.row = gpm_malloc((size_t)T, sizeof(int));
@@ -776,16 +810,25 @@ int gpm_plot_strip(const gpm_model_t *m, int path, const gpm_plot_opts_t *o, gpm
     if ((rc = actions_of(m, st.act, &names, &nact)) < 0) goto done;
     if ((rc = gpm_mat_init(&R, T, D)) < 0) goto done;
     if ((rc = strip_poses(&st, &R, pose)) < 0) goto done;
-    {
+    gpm_clip_t view;
+    const gpm_clip_t *drawn = &view;
+    if (o->clip) { /* the T frames of the written clip around its path frames */
+        view = *o->clip;
+        view.data = o->clip->data + (size_t)(o->clip_lead_in - st.before) * (size_t)sk->nchan;
+        view.nframes = T;
+    } else {
         int sq = Pa->from >= 0 && Pa->from < m->nseq ? Pa->from : 0;
         if ((rc = gpm_feature_decode(&m->layout, sk, &R, 0, T, &m->seq[sq].origin, &clip)) < 0) goto done;
+        drawn = clip;
     }
     st.up = sk->up;
     st.fw = (st.up + 1) % 3;
     st.lat = (st.up + 2) % 3;
-    st.tj = m->layout.traj_joint;
+    st.tj = m->layout.traj_joint >= 0 && m->layout.traj_joint < m->skel->njoints
+                ? gpm_skeleton_find(sk, m->skel->joints[m->layout.traj_joint].name)
+                : -1;
     if (st.tj < 0 || st.tj >= sk->njoints) st.tj = 0;
-    strip_side_view(&st, clip, wpos, wrot);
+    strip_side_view(&st, drawn, wpos, wrot);
     if ((rc = strip_far_side(&st, wpos)) < 0) goto done;
     double height = st.umax - st.umin;
     if (!(height > 1e-9)) height = 1;

@@ -12,7 +12,9 @@
  * of m, or of opts.context (thin grey), one <polyline class="kept"> per kept path (thick, dark, arrow at its end, dot at
  * its start, numbered), a legend and axis labels with each axis's share of the variance.
  * Strip: the poses of kept path k, with `lead` source frames before it and `lead` target frames
- * after it, decoded (gpm_feature_decode) and run through forward kinematics; each pose is drawn in
+ * after it, decoded (gpm_feature_decode) and run through forward kinematics, or with opts.clip
+ * the frames of the clip as written (the path's frames from clip_lead_in on, as many around it as
+ * the clip holds up to `lead`; its skeleton must have m's joints); each pose is drawn in
  * its own heading frame (rotated about the up axis by minus the trajectory joint's heading, its
  * trajectory joint at the slot centre), side view: forward axis to the right, up axis up. Every
  * `every`-th frame is drawn, one <path class="pose"> per figure; source frames in the source
@@ -34,6 +36,12 @@ typedef struct {
      * keeps only the candidates of the kept paths, so the graph or project stage's model of the
      * same run gives back the cloud they were chosen from; it must hold m's sample points X. */
     const gpm_model_t *context;
+    /* strip: path k's clip as written (the BVH export wrote, or gpm_export_written_clip) and its
+     * lead-in in frames: the strip draws that clip's frames (the feet as exported, after the foot
+     * cleanup) around its path frames [NULL: the path's poses decoded from the model] */
+    const gpm_clip_t *clip;
+    int clip_lead_in;
+    const char *clip_name;  /* named in the strip's subtitle [NULL] */
 } gpm_plot_opts_t;
 
 void gpm_plot_opts_init(gpm_plot_opts_t *o);

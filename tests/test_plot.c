@@ -16,6 +16,7 @@
 #include <libxml/tree.h>
 
 #include "commands.h"
+#include "eval.h"
 #include "feature.h"
 #include "fileio.h"
 #include "model.h"
@@ -247,6 +248,69 @@ static void test_strip(void **state)
     gpm_model_destroy(&m);
 }
 
+/* With the clip as written the strip draws that clip's frames: the path's poses decoded into a
+ * clip give the same figures as the strip of the path itself; bending a knee in the clip's path
+ * frames changes exactly the figures drawn there; a lead-in the clip cannot hold is refused. */
+static void test_strip_written_clip(void **state)
+{
+    (void)state;
+    gpm_model_t *m = model();
+    gpm_plot_opts_t o;
+    gpm_plot_opts_init(&o);
+    const gpm_model_path_t *P = &m->paths[0];
+    int fseg, frow, lseg, lrow, D = m->D;
+    assert_int_equal(gpm_eval_node(m, P->nodes[0], NULL, NULL, &fseg, &frow), 0);
+    assert_int_equal(gpm_eval_node(m, P->nodes[P->nnodes - 1], NULL, NULL, &lseg, &lrow), 0);
+    assert_true(frow >= o.lead && lrow + o.lead < m->seq[lseg].nframes);
+    int T = o.lead + P->nnodes + o.lead;
+    gpm_mat_t R = GPM_MAT_INIT;
+    double *pose = malloc((size_t)D * sizeof *pose);
+    assert_non_null(pose);
+    assert_int_equal(gpm_mat_init(&R, T, D), 0);
+    for (int t = 0; t < T; t++) {
+        if (t < o.lead) assert_int_equal(gpm_eval_node(m, m->seq[fseg].start + frow - o.lead + t, pose, NULL, NULL, NULL), 0);
+        else if (t < o.lead + P->nnodes) assert_int_equal(gpm_eval_node(m, P->nodes[t - o.lead], pose, NULL, NULL, NULL), 0);
+        else assert_int_equal(gpm_eval_node(m, m->seq[lseg].start + lrow + 1 + t - o.lead - P->nnodes, pose, NULL, NULL, NULL), 0);
+        for (int d = 0; d < D; d++) GPM_AT(&R, t, d) = pose[d];
+    }
+    gpm_clip_t *clip = NULL;
+    assert_int_equal(gpm_feature_decode(&m->layout, m->skel, &R, 0, T, &m->seq[P->from].origin, &clip), 0);
+    gpm_str_t a = GPM_STR_INIT, b = GPM_STR_INIT, c = GPM_STR_INIT;
+    assert_int_equal(gpm_plot_strip(m, 0, &o, &a), 0);
+    o.clip = clip;
+    o.clip_lead_in = o.lead;
+    o.clip_name = "walk-jog-1.bvh";
+    assert_int_equal(gpm_plot_strip(m, 0, &o, &b), 0);
+    assert_non_null(strstr(b.s, "the clip as written, walk-jog-1.bvh"));
+    assert_non_null(strstr(a.s, "before export's foot cleanup"));
+    /* the same figures: every <path ...> element equal */
+    assert_string_equal(strstr(a.s, "<path class="), strstr(b.s, "<path class="));
+    /* a knee bent in the clip's first path frame: its figure changes, the lead-in's do not */
+    int knee = gpm_skeleton_find(clip->skel, "LeftLeg");
+    assert_true(knee >= 0);
+    const gpm_joint_t *K = &clip->skel->joints[knee];
+    for (int k = 0; k < K->nchan; k++)
+        if (K->chan[k] >= GPM_CH_XROT && K->chan[k] <= GPM_CH_ZROT) {
+            clip->data[(size_t)o.lead * clip->skel->nchan + K->chan0 + k] += 0.5;
+            break;
+        }
+    assert_int_equal(gpm_plot_strip(m, 0, &o, &c), 0);
+    const char *f0b = strstr(b.s, "data-frame=\"0\""), *f0c = strstr(c.s, "data-frame=\"0\"");
+    assert_non_null(f0b);
+    assert_non_null(f0c);
+    assert_int_equal(memcmp(b.s, c.s, (size_t)(f0b - b.s)), 0);
+    assert_true(strcmp(f0b, f0c) != 0);
+    o.clip_lead_in = T; /* no room for the path after it */
+    assert_int_equal(gpm_plot_strip(m, 0, &o, &c), GPM_EUSAGE);
+    gpm_str_free(&a);
+    gpm_str_free(&b);
+    gpm_str_free(&c);
+    gpm_clip_destroy(clip);
+    gpm_mat_destroy(&R);
+    free(pose);
+    gpm_model_destroy(&m);
+}
+
 /* The prune stage drops candidate 1 (on no path); drawing the unpruned model's candidates gives
  * the plot of the unpruned model back, byte for byte, through the library and the command. */
 static void test_latent_context(void **state)
@@ -346,6 +410,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_latent),
         cmocka_unit_test(test_strip),
+        cmocka_unit_test(test_strip_written_clip),
         cmocka_unit_test(test_latent_context),
         cmocka_unit_test(test_cli),
     };

@@ -11,6 +11,7 @@
 #include "eval.h"
 #include "fileio.h"
 #include "model.h"
+#include "tsv.h"
 
 #define CMD "eval"
 
@@ -72,38 +73,6 @@ static int parse_pos(const char *name, const char *arg, double *out)
     return 0;
 }
 
-/* The index's columns eval reads, by header name (the other columns may change). */
-typedef struct {
-    int clip, from, to, sseq, tseq, lin, pf, lout;
-} cols_t;
-
-static int column(char **f, int nf, const char *name)
-{
-    for (int k = 0; k < nf; k++)
-        if (strcmp(f[k], name) == 0) return k;
-    return -1;
-}
-
-/* Split line s (modified) at tabs into at most max fields. */
-static int split_tabs(char *s, char **f, int max)
-{
-    int n = 0;
-    f[n++] = s;
-    for (char *p = s; *p && n < max; p++)
-        if (*p == '\t') {
-            *p = '\0';
-            f[n++] = p + 1;
-        }
-    return n;
-}
-
-static long field_long(char **f, int nf, int k)
-{
-    long v;
-    if (k < 0 || k >= nf || gpm_cli_parse_long(f[k], -1000000000L, 1000000000L, &v) < 0) return -1;
-    return v;
-}
-
 /* A sequence index from the index: 0-based as export writes it, or 1-based, whichever names the
  * sequence whose action the row says. */
 static int seq_of(const gpm_model_t *m, long v, const char *action)
@@ -119,14 +88,15 @@ static int eval_clips(const char *model, const char *dir, char **extra, int next
     gpm_model_t *m = NULL;
     gpm_eval_t *e = NULL;
     gpm_str_t s = GPM_STR_INIT;
-    char *buf = NULL, *path = NULL;
-    size_t len = 0;
+    char *path = NULL;
+    gpm_tsv_t idx;
     gpm_eval_clip_t *clips = NULL;
     gpm_clip_t **loaded = NULL;
     char **names = NULL;
     gpm_compose_window_t **wins = NULL;
     int *nwin = NULL;
     int n = 0, cap = nextra + 1, r;
+    memset(&idx, 0, sizeof idx);
     if ((r = gpm_model_load(model, &m)) < 0) goto fail;
     size_t plen = (dir ? strlen(dir) : 0) + 4096;
     if (!(path = malloc(plen))) {
@@ -135,8 +105,8 @@ static int eval_clips(const char *model, const char *dir, char **extra, int next
     }
     if (dir) {
         snprintf(path, plen, "%s/index.tsv", dir);
-        if ((r = gpm_file_slurp(path, &buf, &len)) < 0) goto fail;
-        for (size_t k = 0; k < len; k++) cap += buf[k] == '\n';
+        if ((r = gpm_tsv_load(path, &idx)) < 0) goto fail;
+        cap += idx.nrows;
     }
     gpm_bvh_read_opts_t ro;
     gpm_bvh_read_opts_init(&ro);
@@ -169,56 +139,32 @@ static int eval_clips(const char *model, const char *dir, char **extra, int next
         goto fail;
     }
     if (dir) {
-        char *line = buf, *f[64], *hdr = NULL;
-        cols_t cl = {-1, -1, -1, -1, -1, -1, -1, -1};
-        int nh = 0, lineno = 0;
-        char *fh[64];
-        while (line && line < buf + len) {
-            char *nl = memchr(line, '\n', (size_t)(buf + len - line));
-            if (nl) *nl = '\0';
-            lineno++;
-            if (!*line) {
-                line = nl ? nl + 1 : NULL;
-                continue;
+        /* the index's columns eval reads, by header name (the other columns may change) */
+        int kc = gpm_tsv_col(&idx, "clip"), kf = gpm_tsv_col(&idx, "from"), kt = gpm_tsv_col(&idx, "to");
+        if (kc < 0) {
+            r = gpm_error(GPM_EDATA, "%s:1: expected a header with a 'clip' column", idx.path);
+            goto fail;
+        }
+        for (int row = 0; row < idx.nrows; row++, n++) {
+            gpm_eval_clip_t *K = &clips[n];
+            int sseq, tseq;
+            const char *name = gpm_tsv_get(&idx, row, kc);
+            if ((r = gpm_tsv_int(&idx, row, "source_seq", -1, &sseq)) < 0 ||
+                (r = gpm_tsv_int(&idx, row, "target_seq", -1, &tseq)) < 0 ||
+                (r = gpm_tsv_int(&idx, row, "lead_in", -1, &K->lead_in)) < 0 ||
+                (r = gpm_tsv_int(&idx, row, "path_frames", -1, &K->path_frames)) < 0 ||
+                (r = gpm_tsv_int(&idx, row, "lead_out", -1, &K->lead_out)) < 0)
+                goto fail;
+            snprintf(path, plen, "%s/%s", dir, name);
+            if (!(names[n] = strdup(name))) {
+                r = gpm_error(GPM_ENOMEM, "out of memory");
+                goto fail;
             }
-            if (!hdr) {
-                hdr = line;
-                nh = split_tabs(hdr, fh, 64);
-                cl.clip = column(fh, nh, "clip");
-                cl.from = column(fh, nh, "from");
-                cl.to = column(fh, nh, "to");
-                cl.sseq = column(fh, nh, "source_seq");
-                cl.tseq = column(fh, nh, "target_seq");
-                cl.lin = column(fh, nh, "lead_in");
-                cl.pf = column(fh, nh, "path_frames");
-                cl.lout = column(fh, nh, "lead_out");
-                if (cl.clip < 0) {
-                    r = gpm_error(GPM_EDATA, "%s:1: expected a header with a 'clip' column", path);
-                    goto fail;
-                }
-            } else {
-                int nf = split_tabs(line, f, 64);
-                if (nf != nh) {
-                    r = gpm_error(GPM_EDATA, "%s:%d: expected %d tab-separated fields, found %d", path, lineno, nh, nf);
-                    goto fail;
-                }
-                gpm_eval_clip_t *K = &clips[n];
-                snprintf(path, plen, "%s/%s", dir, f[cl.clip]);
-                if (!(names[n] = strdup(f[cl.clip]))) {
-                    r = gpm_error(GPM_ENOMEM, "out of memory");
-                    goto fail;
-                }
-                if ((r = gpm_bvh_read(path, &ro, &loaded[n])) < 0) goto fail;
-                K->name = names[n];
-                K->clip = loaded[n];
-                K->source_seq = seq_of(m, field_long(f, nf, cl.sseq), cl.from >= 0 ? f[cl.from] : NULL);
-                K->target_seq = seq_of(m, field_long(f, nf, cl.tseq), cl.to >= 0 ? f[cl.to] : NULL);
-                K->lead_in = (int)field_long(f, nf, cl.lin);
-                K->path_frames = (int)field_long(f, nf, cl.pf);
-                K->lead_out = (int)field_long(f, nf, cl.lout);
-                n++;
-            }
-            line = nl ? nl + 1 : NULL;
+            if ((r = gpm_bvh_read(path, &ro, &loaded[n])) < 0) goto fail;
+            K->name = names[n];
+            K->clip = loaded[n];
+            K->source_seq = seq_of(m, sseq, kf >= 0 ? gpm_tsv_get(&idx, row, kf) : NULL);
+            K->target_seq = seq_of(m, tseq, kt >= 0 ? gpm_tsv_get(&idx, row, kt) : NULL);
         }
     }
     for (int k = 0; k < nextra; k++) {
@@ -253,7 +199,7 @@ fail:
     free(loaded);
     free(names);
     free(clips);
-    free(buf);
+    gpm_tsv_free(&idx);
     free(path);
     gpm_eval_destroy(e);
     gpm_model_destroy(&m);

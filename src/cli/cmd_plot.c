@@ -2,11 +2,14 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "bvh.h"
 #include "cli.h"
 #include "commands.h"
+#include "export.h"
 #include "fileio.h"
 #include "model.h"
 #include "plot.h"
+#include "tsv.h"
 
 #define CMD "plot"
 
@@ -21,13 +24,17 @@ static void usage(FILE *fp)
             "    points: each action's samples (one colour per action), the interpolated candidates\n"
             "    (thin grey) and the kept paths (thick, arrow at the end), as in the paper's Fig. 10;\n"
             "  --strip: stick figures along kept path K with source and target frames around it,\n"
-            "    side view in each pose's heading frame, every N-th frame, seams dashed (Fig. 11).\n"
+            "    side view in each pose's heading frame, every N-th frame, seams dashed (Fig. 11):\n"
+            "    the clip as written, feet as exported: with -d DIR the BVH DIR/index.tsv lists for\n"
+            "    path K, else for a refit model the clip `gpmgm export` writes with its defaults;\n"
+            "    an earlier stage's model has no clips yet, and its path's poses are drawn.\n"
             "A pruned model keeps only the candidates its paths run through; --candidates-from names\n"
             "an earlier stage's model of the same run (project.xml, graph.xml) to draw all of them.\n\n"
             "Options:\n"
             "      --latent FILE   write the latent-space plot to FILE\n"
             "      --strip FILE    write the pose strip of path K to FILE\n"
             "      --path K        kept path for --strip, from 1 (index.tsv's order) [1]\n"
+            "  -d, --dir DIR       strip: draw the clip export wrote into DIR (its index.tsv)\n"
             "      --every N       strip: draw every N-th frame [%d]\n"
             "      --lead N        strip: source / target frames shown around the path [%d]\n"
             "      --figure-height PX  strip: pixels per skeleton height [%g]\n"
@@ -41,6 +48,35 @@ static void usage(FILE *fp)
 
 enum { O_LATENT = 3200, O_STRIP, O_PATH, O_EVERY, O_LEAD, O_FIGH, O_SIZE, O_CANDS };
 
+/* Path p's clip as export wrote it into dir: the BVH its index.tsv lists under the clip name
+ * export gives path p, and that row's lead-in. *clip NULL with 0 when the index does not list it. */
+static int written_clip(const gpm_model_t *m, int p, const char *dir, gpm_clip_t **clip, int *lead_in,
+                        char *name, size_t nsize)
+{
+    gpm_tsv_t t;
+    char path[4096 + 256];
+    int rc;
+    *clip = NULL;
+    if ((rc = gpm_export_clip_name(m, p, name, nsize)) < 0) return rc;
+    snprintf(path, sizeof path, "%s/index.tsv", dir);
+    if ((rc = gpm_tsv_load(path, &t)) < 0) return rc;
+    int kc = gpm_tsv_col(&t, "clip"), row = -1;
+    if (kc < 0) rc = gpm_error(GPM_EDATA, "%s:1: expected a header with a 'clip' column", path);
+    for (int r = 0; rc >= 0 && r < t.nrows && row < 0; r++)
+        if (strcmp(gpm_tsv_get(&t, r, kc), name) == 0) row = r;
+    if (rc >= 0 && row < 0) rc = gpm_error(GPM_EDATA, "%s: lists no clip %s for path %d", path, name, p + 1);
+    if (rc >= 0) rc = gpm_tsv_int(&t, row, "lead_in", -1, lead_in);
+    if (rc >= 0 && *lead_in < 0)
+        rc = gpm_error(GPM_EDATA, "%s:%d: no lead_in column for %s", path, t.line[row + 1], name);
+    gpm_tsv_free(&t);
+    if (rc < 0) return rc;
+    gpm_bvh_read_opts_t ro;
+    gpm_bvh_read_opts_init(&ro);
+    ro.up = m->skel ? m->skel->up : -1;
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    return gpm_bvh_read(path, &ro, clip);
+}
+
 int gpm_cmd_plot(int argc, char **argv)
 {
     static const struct option longopts[] = {
@@ -48,17 +84,18 @@ int gpm_cmd_plot(int argc, char **argv)
         {"path", required_argument, NULL, O_PATH},     {"every", required_argument, NULL, O_EVERY},
         {"lead", required_argument, NULL, O_LEAD},     {"figure-height", required_argument, NULL, O_FIGH},
         {"size", required_argument, NULL, O_SIZE},     {"candidates-from", required_argument, NULL, O_CANDS},
+        {"dir", required_argument, NULL, 'd'},
         GPM_COMMON_LONGOPTS,
         {NULL, 0, NULL, 0}};
     gpm_common_opts_t co;
     gpm_plot_opts_t o;
-    const char *latent = NULL, *strip = NULL, *cands = NULL;
+    const char *latent = NULL, *strip = NULL, *cands = NULL, *dir = NULL;
     long path = 1; /* 1-based, as clip names and index.tsv count paths */
     int c, r;
     gpm_common_opts_init(&co);
     gpm_plot_opts_init(&o);
     optind = 1;
-    while ((c = getopt_long(argc, argv, GPM_COMMON_SHORTOPTS, longopts, NULL)) != -1) {
+    while ((c = getopt_long(argc, argv, GPM_COMMON_SHORTOPTS "d:", longopts, NULL)) != -1) {
         if ((r = gpm_cli_common_opt(CMD, c, optarg, &co)) > 0) continue;
         if (r < 0) return GPM_EXIT_USAGE;
         switch (c) {
@@ -66,6 +103,7 @@ int gpm_cmd_plot(int argc, char **argv)
         case O_LATENT: latent = optarg; break;
         case O_STRIP: strip = optarg; break;
         case O_CANDS: cands = optarg; break;
+        case 'd': dir = optarg; break;
         case O_PATH:
             if (gpm_cli_parse_long(optarg, 1, 1000000000L, &path) < 0)
                 return gpm_cli_usage(CMD, "--path expects a path number from 1, found '%s'", optarg);
@@ -96,9 +134,12 @@ int gpm_cmd_plot(int argc, char **argv)
     if (!latent && !strip) return gpm_cli_usage(CMD, "nothing to do: give --latent FILE and/or --strip FILE");
     if (co.out) return gpm_cli_usage(CMD, "-o is not used: name the outputs with --latent / --strip");
     if (cands && !latent) return gpm_cli_usage(CMD, "--candidates-from is for --latent");
+    if (dir && !strip) return gpm_cli_usage(CMD, "-d is for --strip");
     gpm_cli_apply(&co);
 
     gpm_model_t *m = NULL, *cm = NULL;
+    gpm_clip_t *wc = NULL;
+    char wname[256];
     gpm_str_t s = GPM_STR_INIT;
     if ((r = gpm_model_load(argv[optind], &m)) < 0) goto fail;
     if (cands) {
@@ -118,13 +159,26 @@ int gpm_cmd_plot(int argc, char **argv)
             gpm_str_free(&s);
             return gpm_cli_usage(CMD, "--path %ld: the model keeps %d path%s", path, n, n == 1 ? "" : "s");
         }
+        /* what the user gets: the clip as written */
+        if (dir) {
+            if ((r = written_clip(m, (int)path - 1, dir, &wc, &o.clip_lead_in, wname, sizeof wname)) < 0) goto fail;
+            o.clip_name = wname;
+        } else if (m->stage == GPM_STAGE_REFIT) {
+            gpm_export_info_t in;
+            if ((r = gpm_export_written_clip(m, (int)path - 1, NULL, &wc, &in)) < 0) goto fail;
+            o.clip_lead_in = in.lead_in;
+            if (gpm_export_clip_name(m, (int)path - 1, wname, sizeof wname) >= 0) o.clip_name = wname;
+        }
+        o.clip = wc;
         if ((r = gpm_plot_strip(m, (int)path - 1, &o, &s)) < 0 || (r = gpm_file_save(strip, s.s, s.l)) < 0) goto fail;
     }
+    gpm_clip_destroy(wc);
     gpm_model_destroy(&m);
     gpm_model_destroy(&cm);
     gpm_str_free(&s);
     return GPM_EXIT_OK;
 fail:
+    gpm_clip_destroy(wc);
     gpm_model_destroy(&m);
     gpm_model_destroy(&cm);
     gpm_str_free(&s);
