@@ -82,16 +82,22 @@ int gpm_stage_fit_clips(const gpm_clip_t *const *clips, const char *const *actio
     go.balanced = o->balanced;
     go.objective = o->objective;
     go.seed = o->seed;
+    go.holdout_every = o->holdout_every;
+    go.holdout_patience = o->holdout_patience;
     go.verbosity = gpm_log_get_level() >= GPM_LOG_INFO ? 1 : 0;
     int approx = gpm_pipeline_approx(o, N), nind = o->inducing < N ? o->inducing : N;
     if ((rc = gpm_gpdm_init_approx(&g, &Y, nclips, starts, go.q, approx, approx ? nind : 0)) < 0) goto fail;
     gpdm_ready = 1;
     if ((rc = gpm_gpdm_init_start(&g, &go)) < 0 || (rc = gpm_gpdm_init_inducing(&g)) < 0) goto fail;
-    gpm_log(GPM_LOG_INFO, "[gpmgm fit] %d clips, %d frames, %d feature dims (%d before dropping constants), q=%d, %s GPs%s",
-            nclips, N, L.ndims, L.nfull, go.q, gpm_approx_name(approx), approx ? "" : " (exact)");
+    gpm_log(GPM_LOG_INFO, "[gpmgm fit] %d clips, %d frames at %.6g fps, %d feature dims (%d before dropping constants), "
+            "q=%d, %s GPs%s", nclips, N, clips[0]->frame_time > 0 ? 1 / clips[0]->frame_time : 0, L.ndims, L.nfull, go.q,
+            gpm_approx_name(approx), approx ? "" : " (exact)");
     if (approx) gpm_log(GPM_LOG_INFO, "[gpmgm fit] %d inducing points for f_O, %d for f_D", g.nind, g.nindd);
     gpm_gpdm_fit_t res;
     go.restart_every = o->checkpoint_every;
+    if (o->holdout_every > 0 && (approx || o->checkpoint_every > 0))
+        gpm_log(GPM_LOG_INFO, "[gpmgm fit] no held-out stop (%s): the fit runs to --iters",
+                approx ? "a sparse fit" : "--checkpoint-every keeps no state for it");
     if (o->checkpoint) {
         go.checkpoint = save_checkpoint;
         go.checkpoint_ctx = (void *)o->checkpoint;
@@ -105,6 +111,9 @@ int gpm_stage_fit_clips(const gpm_clip_t *const *clips, const char *const *actio
     gpm_gpdm_state_destroy(&resume);
     gpm_log(GPM_LOG_INFO, "[gpmgm fit] objective start=%.16g end=%.16g after %d iterations (%s), %.2f s",
             res.f_start, res.f_end, res.iterations, res.stop ? res.stop : "", res.wall_s);
+    if (res.holdout_iteration >= 0)
+        gpm_log(GPM_LOG_INFO, "[gpmgm fit] kept the point of iteration %d (held-out score %.6g)", res.holdout_iteration,
+                res.holdout_score);
 
     if (!(m = gpm_model_init())) { rc = GPM_ENOMEM; goto fail; }
     m->stage = GPM_STAGE_FIT;
@@ -124,6 +133,7 @@ int gpm_stage_fit_clips(const gpm_clip_t *const *clips, const char *const *actio
         s->last = clips[c]->nframes;
         s->start = starts[c];
         s->nframes = clips[c]->nframes;
+        s->source_frame_time = clips[c]->frame_time; /* gpm_stage_fit: the rate before resampling */
         s->origin = origin[c];
     }
     m->Y = Y;
@@ -160,6 +170,7 @@ int gpm_stage_fit(const gpm_fit_clip_t *specs, int nclips, const gpm_mocap_opts_
     gpm_clip_t **clips = NULL;
     const char **actions = NULL;
     long *first = NULL, *last = NULL;
+    double *src_ft = NULL;
     int rc = 0;
 
     *out = NULL;
@@ -168,7 +179,8 @@ int gpm_stage_fit(const gpm_fit_clip_t *specs, int nclips, const gpm_mocap_opts_
     actions = gpm_calloc((size_t)nclips, sizeof *actions);
     first = gpm_calloc((size_t)nclips, sizeof *first);
     last = gpm_calloc((size_t)nclips, sizeof *last);
-    if (!clips || !actions || !first || !last) { rc = GPM_ENOMEM; goto done; }
+    src_ft = gpm_calloc((size_t)nclips, sizeof *src_ft);
+    if (!clips || !actions || !first || !last || !src_ft) { rc = GPM_ENOMEM; goto done; }
     for (int c = 0; c < nclips; c++) {
         char path[4096];
         long f, l;
@@ -177,6 +189,7 @@ int gpm_stage_fit(const gpm_fit_clip_t *specs, int nclips, const gpm_mocap_opts_
         if ((rc = gpm_mocap_read(specs[c].spec, mo, &clips[c])) < 0) goto done;
         actions[c] = specs[c].action;
         last[c] = f + clips[c]->nframes - 1;
+        src_ft[c] = clips[c]->frame_time;
         if (o->fps > 0 && fabs(1.0 / clips[c]->frame_time - o->fps) > 1e-6 * o->fps) {
             gpm_clip_t *r = NULL;
             if ((rc = gpm_clip_resample(clips[c], o->fps, &r)) < 0) {
@@ -189,16 +202,19 @@ int gpm_stage_fit(const gpm_fit_clip_t *specs, int nclips, const gpm_mocap_opts_
         if ((rc = set_str(&clips[c]->source, path)) < 0) goto done;
     }
     if ((rc = gpm_stage_fit_clips((const gpm_clip_t *const *)clips, actions, nclips, o, out)) < 0) goto done;
-    /* Record the source frame range as the user gave it (before resampling). */
+    /* Record the source frame range as the user gave it and the file's own rate (before
+     * resampling), so every frame a person reads can be the file's own. */
     for (int c = 0; c < nclips; c++) {
         gpm_model_seq_t *s = &(*out)->seq[c];
         s->first = (int)first[c];
         s->last = (int)last[c];
+        s->source_frame_time = src_ft[c];
     }
 done:
     for (int c = 0; clips && c < nclips; c++) gpm_clip_destroy(clips[c]);
     free(clips);
     free(last);
+    free(src_ft);
     free(actions);
     free(first);
     return rc;
