@@ -1,6 +1,7 @@
 #!/bin/sh
 # motion_prior.sh: the figures of README "The GPDM" and "The model as a motion prior": the mean rollouts
-# and held-out errors at 100/300/1000/3000 iterations for both objectives, and Sec. 3.2
+# and held-out errors at 100/300/1000/3000 iterations for both objectives, with and without the
+# fit's stop on held-out frames (the default since issue 10), and Sec. 3.2
 # reachability of the priors GPDM, T-GPDM, T-GPDM + observation-space graph and GPMGM.
 #   sh scripts/motion_prior.sh [build/gpmgm] [OUTDIR] [rollout|reach|all]
 # Sets: demo = `gpmgm synth` walk + jog (as make demo); cmu16 = CMU 16_15 walk + the jump phases
@@ -56,11 +57,14 @@ if [ "$what" != reach ]; then
         printf '| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n'
         for s in demo cmu16 cmu09; do
             eval "args=\$args_$s"
-            for obj in reference fixed; do
+            # the default fit stops on held-out frames; ":0" is the same objective without that stop
+            for v in reference fixed reference:0 fixed:0; do
+                obj=${v%:*} ho=10 name=$obj tag=$obj
+                case $v in *:0) ho=0 name="$obj, no held-out stop" tag=$obj-nostop ;; esac
                 for it in 100 300 1000 3000; do
                     # shellcheck disable=SC2086
-                    "$G" fit -q $args --objective $obj --iters $it -o "$O/$s-$obj-$it.xml"
-                    row "$s" "$obj" "$it" "$O/$s-$obj-$it.xml"
+                    "$G" fit -q $args --objective $obj --holdout-every $ho --iters $it -o "$O/$s-$tag-$it.xml"
+                    row "$s" "$name" "$it" "$O/$s-$tag-$it.xml"
                 done
             done
         done
