@@ -35,17 +35,17 @@ plots: $(PLOTS)
 # The final model keeps only the kept paths' candidates; the project stage's file has them all.
 $(OUT)/latent.svg: $(GPMGM_MODEL) $(OUT)/project.xml
 	$(gpmgm_q)$(GPMGM) plot $< --latent $@ --candidates-from $(OUT)/project.xml
-$(OUT)/strip.svg: $(GPMGM_MODEL)
-	$(gpmgm_q)$(GPMGM) plot $< --strip $@ --path 1
+# The strip draws the clip as export wrote it (the feet after the cleanup).
+$(OUT)/strip.svg: $(GPMGM_MODEL) $(GPMGM_INDEX)
+	$(gpmgm_q)$(GPMGM) plot $< --strip $@ --path 1 -d $(OUT)/clips
 
 # Authoring: a clip composed from an action script (its timing report .tsv is written last: the
-# target), then the page showing every transition and the composed clip moving. jog / walk, the
-# walk played on through its loop: on these clips the walk -> jog transition leaves the walk where
-# its loop enters it and enters the jog after jog -> walk and the jog's loop leave it, so no third
-# step can follow (compose refuses walk / jog / walk and jog / walk / jog, naming step 3).
-COMPOSE_SCRIPT ?= jog 2s, walk 4s
+# target), then the page showing every transition and the composed clip moving. Walk / jog / walk:
+# a return; on these clips the walk -> jog transition enters the jog after the jog -> walk one
+# leaves it, so the jog goes on through its loop kept for that (prune), which makes it 4 s or more.
+COMPOSE_SCRIPT ?= walk 3s, jog 4s, walk 3s
 author: $(OUT)/report.html
-$(OUT)/composed.tsv: $(GPMGM_MODEL)
+$(OUT)/composed.tsv: $(GPMGM_MODEL) Makefile
 	$(gpmgm_q)$(GPMGM) compose $< --script "$(COMPOSE_SCRIPT)" -o $(OUT)/composed.bvh
 $(OUT)/report.html: $(GPMGM_MODEL) $(GPMGM_INDEX) $(OUT)/composed.tsv
 	$(gpmgm_q)$(GPMGM) report $< -d $(OUT)/clips --clip $(OUT)/composed.bvh -o $@

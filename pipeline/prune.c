@@ -1,6 +1,7 @@
 /* prune.c: the prune stage (pipeline.h) over the ranking of src/path_rank.c. The action pair of a
  * path is that of its sequences (labels in first-seen order); the kept paths are ordered by (from,
- * to, cost, start node, end node) and re-ranked from 0 within each (from, to). Then, unless
+ * to, cost, start node, end node) and ranked from 0 by cost within each action pair (the clip names;
+ * loops are kept per clip, see below). Then, unless
  * keep_candidates, the candidates no kept path runs through are dropped: after interpolate the
  * candidates' poses are nearly all of the model file, and no later stage reads an unused one. The
  * kept candidates stay in their order, so node ids remain rows of the augmented set [X; the (kept)
@@ -9,6 +10,7 @@
 
 #include <limits.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "model_lookup.h"
 
@@ -114,11 +116,57 @@ static int cmp_kref(const void *pa, const void *pb)
     return (ra->idx > rb->idx) - (ra->idx < rb->idx);
 }
 
+/* Is path a cheaper than b (cost, then start and end node, then index)? */
+static int path_before(const gpm_model_path_t *paths, int a, int b)
+{
+    const gpm_model_path_t *A = &paths[a], *B = &paths[b];
+    if (A->cost != B->cost) return A->cost < B->cost;
+    if (path_start(A) != path_start(B)) return path_start(A) < path_start(B);
+    if (path_end(A) != path_end(B)) return path_end(A) < path_end(B);
+    return a < b;
+}
+
+/* Append to keep (the switches kept so far; room for every path) the loops to keep: per clip up to
+ * cap, by cost, but first, where a kept switch enters the clip after a kept switch leaves it, the
+ * cheapest loop that leaves after the latest entry and comes back before the earliest exit: a
+ * return through that clip (walk / jog / walk) can only go on through such a loop. chosen: npaths
+ * bytes of scratch, zero on entry. */
+static void keep_loops(const gpm_model_t *m, size_t *keep, size_t *nkeep, int cap, unsigned char *chosen)
+{
+    const int N = m->X.rows;
+    const size_t nsw = *nkeep;
+    for (int s = 0; s < m->nseq; s++) {
+        const int s0 = m->seq[s].start;
+        int lastin = -1, firstout = INT_MAX, nk = 0;
+        for (size_t k = 0; k < nsw; k++) { /* frames of s: after the entry's last node, the exit's first */
+            const gpm_model_path_t *P = &m->paths[keep[k]];
+            if (P->to == s && path_end(P) < N && path_end(P) - s0 + 1 > lastin) lastin = path_end(P) - s0 + 1;
+            if (P->from == s && path_start(P) < N && path_start(P) - s0 < firstout) firstout = path_start(P) - s0;
+        }
+        for (int round = lastin > firstout ? 0 : 1; nk < cap; round++) {
+            int best = -1;
+            for (int p = 0; p < m->npaths; p++) {
+                const gpm_model_path_t *P = &m->paths[p];
+                if (P->from != s || P->to != s || chosen[p]) continue;
+                if (round == 0 && !(path_start(P) < N && path_end(P) < N && path_start(P) - s0 >= lastin &&
+                                    path_end(P) - s0 + 1 <= firstout))
+                    continue;
+                if (best < 0 || path_before(m->paths, p, best)) best = p;
+            }
+            if (best < 0 && round > 0) break;
+            if (best < 0) continue;
+            chosen[best] = 1;
+            keep[(*nkeep)++] = (size_t)best;
+            nk++;
+        }
+    }
+}
+
 int gpm_stage_prune(gpm_model_t *m, const gpm_pipeline_opts_t *o)
 {
-    int rc, *act = NULL;
+    int rc, *act = NULL, nloops = 0;
     gpm_prune_item_t *items = NULL;
-    size_t *keep = NULL, nkeep = 0;
+    size_t *keep = NULL, nkeep = 0, *map = NULL;
     kref_t *r = NULL;
     gpm_model_path_t *kept = NULL;
     unsigned char *used = NULL;
@@ -132,7 +180,8 @@ int gpm_stage_prune(gpm_model_t *m, const gpm_pipeline_opts_t *o)
     act = gpm_malloc((size_t)m->nseq + 1, sizeof(int));
     items = gpm_malloc(n + 1, sizeof *items);
     used = gpm_calloc(n + 1, 1);
-    if (!act || !items || !used) goto done;
+    map = gpm_malloc(n + 1, sizeof *map);
+    if (!act || !items || !used || !map) goto done;
     if ((rc = gpm_model_seq_actions(m, act)) < 0) goto done;
     for (size_t k = 0; k < n; k++) {
         const gpm_model_path_t *P = &m->paths[k];
@@ -140,9 +189,27 @@ int gpm_stage_prune(gpm_model_t *m, const gpm_pipeline_opts_t *o)
             rc = gpm_error(GPM_EDATA, "prune: path %zu joins sequences %d and %d of %d", k, P->from, P->to, m->nseq);
             goto done;
         }
+        /* loops (--loops) are kept per clip (keep_loops) */
+        nloops += P->from == P->to;
         items[k] = (gpm_prune_item_t){act[P->from], act[P->to], path_start(P), path_end(P), P->cost};
     }
-    if ((rc = gpm_prune_select(items, n, &o->prune, &keep, &nkeep)) < 0) goto done;
+    if (nloops == 0 && (rc = gpm_prune_select(items, n, &o->prune, &keep, &nkeep)) < 0) goto done;
+    if (nloops > 0) { /* the switches with N^p per action pair, then the loops per clip */
+        size_t nsw = 0;
+        for (size_t k = 0; k < n; k++)
+            if (m->paths[k].from != m->paths[k].to) items[nsw] = items[k], map[nsw++] = k;
+        if ((rc = gpm_prune_select(items, nsw, &o->prune, &keep, &nkeep)) < 0) goto done;
+        size_t *all = gpm_realloc(keep, n + 1, sizeof *all);
+        if (!all) {
+            rc = GPM_ENOMEM;
+            goto done;
+        }
+        keep = all;
+        for (size_t k = 0; k < nkeep; k++) keep[k] = map[keep[k]];
+        keep_loops(m, keep, &nkeep, o->prune.per_pair > o->endpoints.max_per_pair ? o->prune.per_pair
+                                                                                 : o->endpoints.max_per_pair, used);
+        memset(used, 0, n + 1);
+    }
     rc = GPM_ENOMEM;
     r = gpm_malloc(nkeep + 1, sizeof *r);
     kept = gpm_malloc(nkeep + 1, sizeof *kept);
@@ -152,8 +219,14 @@ int gpm_stage_prune(gpm_model_t *m, const gpm_pipeline_opts_t *o)
     for (size_t k = 0; k < nkeep; k++) {
         kept[k] = m->paths[r[k].idx];
         used[r[k].idx] = 1;
-        kept[k].rank = (k > 0 && kept[k].from == kept[k - 1].from && kept[k].to == kept[k - 1].to)
-                           ? kept[k - 1].rank + 1 : 0;
+    }
+    /* ranks by cost within each action pair (the clip names), over every sequence of the two
+     * actions: ranks within a sequence pair alone gave two paths of one pair the same name */
+    for (size_t k = 0; k < nkeep; k++) {
+        kept[k].rank = 0;
+        for (size_t j = 0; j < nkeep; j++)
+            kept[k].rank += j != k && act[kept[j].from] == act[kept[k].from] && act[kept[j].to] == act[kept[k].to] &&
+                            (kept[j].cost < kept[k].cost || (kept[j].cost == kept[k].cost && j < k));
     }
     if (!o->prune.keep_candidates && (rc = renum_build(m, kept, nkeep, &rn)) < 0) goto done;
     for (size_t k = 0; k < n; k++)
@@ -179,6 +252,7 @@ done:
     free(items);
     free(used);
     free(keep);
+    free(map);
     free(r);
     free(kept);
     renum_free(&rn);

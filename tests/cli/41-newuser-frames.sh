@@ -113,3 +113,40 @@ expect 0 "does not record its clips' own frame rates.*estimates" "$G" export "$F
 expect 0 "" "$G" export "$F/m120.xml" -d "$F/new-clips"
 grep -q "own frame rates" "$T/err.txt" && bad "#2 a model with the source rate warns of estimates" || ok
 
+
+echo "newuser #6: a text diff (clips, index.tsv, eval lines) lists every difference up to --max"
+cp "$F/clips/index.tsv" "$F/i1.tsv"
+awk -F'\t' 'BEGIN { OFS = "\t" } NR == 2 { $7 = $7 + 5; $13 = $13 * 2 } NR == 3 { $2 = "run" } { print }' "$F/clips/index.tsv" >"$F/i2.tsv"
+printf 'extra\n' >>"$F/i2.tsv"
+"$G" diff --tol 1e-6 "$F/i1.tsv" "$F/i2.tsv" >"$T/out.txt" 2>&1
+[ $? -eq 1 ] && [ "$(grep -c '^line ' "$T/out.txt")" -eq 4 ] && ok || bad "#6 text diff showed $(grep -c '^line ' "$T/out.txt") of 4 differences: $(head -5 "$T/out.txt")"
+[ "$(grep -c '^line 2, number [0-9]*: ' "$T/out.txt")" -eq 2 ] && grep -q "^line 3: 'jog" "$T/out.txt" && grep -q "^line 4: only in the second file" "$T/out.txt" && ok \
+    || bad "#6 text diff: $(cat "$T/out.txt")"
+"$G" diff --tol 1e-6 --max 2 "$F/i1.tsv" "$F/i2.tsv" >"$T/out.txt" 2>&1
+[ "$(grep -c '^line ' "$T/out.txt")" -eq 2 ] && grep -q "the first 2 differences (--max 2)" "$T/out.txt" && ok || bad "#6 text diff --max 2: $(cat "$T/out.txt")"
+expect 0 "" "$G" diff "$F/i1.tsv" "$F/clips/index.tsv"
+
+echo "newuser #3: an output folder that cannot be written is refused up front (exit 2, naming the path)"
+# each before any work: the input does not even exist (or is not read), so a late check would
+# report the input instead
+echo x >"$F/afile"
+expect 2 "OUT .*nofolder/x.bvh: cannot write into the folder" "$G" convert "$F/missing.bvh" "$F/nofolder/x.bvh"
+expect 2 "-o .*afile/x.bvh: cannot write into the folder" "$G" synth --action walk --seconds 600 -o "$F/afile/x.bvh"
+expect 2 "-o .*nofolder/x.bvh: cannot write into the folder" "$G" simulate "$F/missing.xml" -o "$F/nofolder/x.bvh"
+expect 2 "--latent .*nofolder/x.txt: cannot write into the folder" "$G" simulate "$F/missing.xml" -o "$F/x.bvh" --latent "$F/nofolder/x.txt"
+expect 2 "--latent .*nofolder/l.svg: cannot write into the folder" "$G" plot "$F/missing.xml" --latent "$F/nofolder/l.svg"
+expect 2 "--strip .*nofolder/s.svg: cannot write into the folder" "$G" plot "$F/missing.xml" --latent "$F/l.svg" --strip "$F/nofolder/s.svg"
+absent "$F/l.svg" "plot refused"
+absent "$F/x.bvh" "simulate refused"
+# and a writable folder still works
+expect 0 "" "$G" convert "$F/walk.bvh" "$F/conv.bvh"
+
+echo "newuser #2: every time flag accepts seconds: simulate --steps, plot --lead (at the model's 30 fps)"
+expect 0 "" "$G" simulate "$F/m.xml" --steps 2s -o "$F/s2.bvh"
+grep -q '^Frames: 60$' "$F/s2.bvh" && ok || bad "#2 simulate --steps 2s at 30 fps: $(grep '^Frames' "$F/s2.bvh")"
+expect 0 "" "$G" simulate "$F/m.xml" --steps 45 -o "$F/s3.bvh"
+grep -q '^Frames: 45$' "$F/s3.bvh" && ok || bad "#2 simulate --steps 45: $(grep '^Frames' "$F/s3.bvh")"
+expect 2 "--steps expects" "$G" simulate "$F/m.xml" --steps 0 -o "$F/s4.bvh"
+expect 0 "" "$G" plot "$F/m.xml" --strip "$F/lead.svg" --lead 0.2s
+grep -q " 6 source and 6 target frames around them" "$F/lead.svg" && ok || bad "#2 plot --lead 0.2s: $(grep -o '[0-9]* source and [0-9]* target frames' "$F/lead.svg")"
+expect 2 "--lead expects" "$G" plot "$F/m.xml" --strip "$F/lead2.svg" --lead 1.5x
