@@ -12,6 +12,8 @@ void gpm_footplant_opts_init(gpm_footplant_opts_t *o)
 {
     o->release = 0.2;
     o->release_speed = 0.25;
+    o->hold_speed = 0.5;
+    o->edge = 0.067;
     o->reach = 0.995;
 }
 
@@ -35,6 +37,20 @@ static int root_joint(const gpm_skeleton_t *s, int col[3])
     return -1;
 }
 
+/* Speed of point p at frame t, skeleton units per frame (central differences, one-sided at the
+ * ends). */
+static double pt_speed(const double *pts, int n, int np, int p, int t)
+{
+    int a = t > 0 ? t - 1 : t, b = t + 1 < n ? t + 1 : t;
+    if (a == b) return 0;
+    double d2 = 0;
+    for (int i = 0; i < 3; i++) {
+        double d = pts[((size_t)b * np + p) * 3 + i] - pts[((size_t)a * np + p) * 3 + i];
+        d2 += d * d;
+    }
+    return sqrt(d2) / (b - a);
+}
+
 /* Whether foot k holds a point at frame t (its ankle, or its toe when it has one). */
 static int held_k(const unsigned char *contact, int np, int k, int has_toe, int t)
 {
@@ -47,7 +63,8 @@ int gpm_footplant_apply(gpm_clip_t *c, const gpm_feet_t *f, const double *floor,
     gpm_footplant_stats_t dummy;
     if (!st) st = &dummy;
     memset(st, 0, sizeof *st);
-    if (!(o->release >= 0 && o->release < 60) || !(o->reach > 0 && o->reach <= 1) || !(o->release_speed >= 0))
+    if (!(o->release >= 0 && o->release < 60) || !(o->reach > 0 && o->reach <= 1) || !(o->release_speed >= 0) ||
+        !(o->hold_speed > 0) || !(o->edge >= 0))
         return gpm_error(GPM_EUSAGE, "foot cleanup: release %g s at %g m/s, reach %g", o->release, o->release_speed,
                          o->reach);
     const gpm_skeleton_t *s = c->skel;
@@ -56,6 +73,7 @@ int gpm_footplant_apply(gpm_clip_t *c, const gpm_feet_t *f, const double *floor,
     if (nf == 0 || n == 0) return 0;
     int rj = root_joint(s, col);
     if (rj < 0) return gpm_error(GPM_EUSAGE, "foot cleanup: the skeleton has no joint with three position channels");
+    unsigned char *con = NULL;
     double *pts = NULL, *D = gpm_calloc((size_t)n * (size_t)nf * 3 + 1, sizeof *D);
     double *bend = gpm_calloc((size_t)n * (size_t)nf * 3 + 1, sizeof *bend);
     double *drop = gpm_calloc((size_t)n + 1, sizeof *drop), *need = gpm_calloc((size_t)n + 1, sizeof *need);
@@ -68,6 +86,37 @@ int gpm_footplant_apply(gpm_clip_t *c, const gpm_feet_t *f, const double *floor,
     int E = (int)lround(o->release / c->frame_time);
     const double unit = gpm_contact_unit(s);
     double *rot = pos + 3 * (size_t)s->njoints;
+
+    /* Lift-off and touch-down move by nature: a point faster than hold_speed in the first or last
+     * `edge` seconds of its contact is not held there (the detector keeps a rising toe in contact up
+     * to 1.5 m/s; held for its last frame and then released, it kinked a CMU knee at 2.3x the
+     * sources' p99 acceleration). A foot that skates mid-contact is still held. */
+    if (!(con = gpm_malloc((size_t)n * (size_t)np + 1, 1))) goto done;
+    memcpy(con, contact, (size_t)n * (size_t)np);
+    {
+        int ne = (int)lround(o->edge / c->frame_time);
+        double thr = o->hold_speed * c->frame_time / unit; /* skeleton units per frame */
+        for (int p = 0; p < np; p++)
+            for (int t = 0; t < n;) {
+                if (!con[(size_t)t * np + p]) {
+                    t++;
+                    continue;
+                }
+                int e = t;
+                while (e < n && con[(size_t)e * np + p]) e++;
+                /* as eval leaves out a contact's ends: a short contact keeps its middle half, and an
+                 * end the clip cuts is no touch-down or lift-off */
+                int me = (ne < (e - t) / 4 ? ne : (e - t) / 4) - 1; /* the held frame beside the
+                                                                      * release moves too (central
+                                                                      * differences) */
+                for (int u = e - 1, k = 0; e < n && u > t && k < me && pt_speed(pts, n, np, p, u) > thr; u--, k++)
+                    con[(size_t)u * np + p] = 0;
+                for (int u = t, k = 0; t > 0 && u < e - 1 && k < me && pt_speed(pts, n, np, p, u) > thr; u++, k++)
+                    con[(size_t)u * np + p] = 0;
+                t = e;
+            }
+    }
+    contact = con;
 
     /* 1. the ankle corrections D (n x nf x 3) */
     for (int k = 0; k < nf; k++) {
@@ -233,6 +282,7 @@ int gpm_footplant_apply(gpm_clip_t *c, const gpm_feet_t *f, const double *floor,
     }
     rc = 0;
 done:
+    free(con);
     free(pts);
     free(D);
     free(bend);

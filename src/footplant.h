@@ -8,6 +8,9 @@
  *    contact into the floor (heel rise), the foot is moved so the toe stays at its anchor. An anchor is where the point is
  *    when that mode starts, plus the offset the foot had in the frame before, so the correction
  *    is continuous; a foot planted at the first contact frame stays exactly there.
+ *  - in the first and last `edge` seconds of a contact (less the frame beside them, and at most a
+ *    quarter of a short contact; not at an end the clip cuts) a point faster than `hold_speed` is
+ *    not held: touch-down and lift-off move by nature, and eval leaves those frames out too.
  *  - after a contact ends the correction eases back to zero over `release` seconds (quintic), or
  *    longer where it would return faster than `release_speed`.
  *  - the foot is raised wherever a contact point would go below its floor (out of contact: by a
@@ -25,6 +28,9 @@ typedef struct {
     double release_speed; /* m/s: a larger correction eases out over longer, so that the foot
                            * returns at most this fast (0: always `release`) [0.25] */
     double reach;   /* share of a leg's full length the IK may use [0.995] */
+    double hold_speed; /* m/s: in the first and last `edge` seconds of a contact a point moving
+                        * faster is not held (touch-down, lift-off) [0.5] */
+    double edge;       /* seconds [0.067] */
 } gpm_footplant_opts_t;
 
 typedef struct {

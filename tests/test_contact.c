@@ -226,7 +226,7 @@ static void test_footplant_holds_through_blend(void **state)
     assert_true(st.max_residual < 1e-4);
     assert_int_equal(gpm_contact_track(c, &f, &pts), 0);
     double worst = 0, sink = 0;
-    int nheld = 0;
+    int nheld = 0, unheld_edge = 0;
     for (int k = 0; k < f.nfeet; k++) {
         int mode = 0;
         double anchor[3] = {0, 0, 0};
@@ -235,7 +235,14 @@ static void test_footplant_holds_through_blend(void **state)
             /* a hold is where the contact says: the ankle's while it is down, else the toe's */
             if (nm == 1) assert_true(con[t * np + 2 * k]);
             if (nm == 2) assert_true(con[t * np + 2 * k + 1]);
-            if (!nm) assert_false(con[t * np + 2 * k] || con[t * np + 2 * k + 1]);
+            /* ... and a contact frame is held but at a touch-down or lift-off, where the point
+             * moves faster than hold_speed (then within `edge` of the contact's end) */
+            if (!nm && (con[t * np + 2 * k] || con[t * np + 2 * k + 1])) {
+                int edge = (int)lround(fo.edge / c->frame_time), q = 2 * k + !con[t * np + 2 * k], near = 0;
+                for (int u = t - edge; u <= t + edge; u++) near |= u < 0 || u >= n || !con[u * np + q];
+                assert_true(near);
+                unheld_edge++;
+            }
             if (nm && nm != mode) memcpy(anchor, pts + (t * np + p) * 3, sizeof anchor);
             if (nm)
                 for (int i = 0; i < 3; i++) worst = fmax(worst, fabs(pts[(t * np + p) * 3 + i] - anchor[i]));
@@ -247,7 +254,8 @@ static void test_footplant_holds_through_blend(void **state)
     assert_true(nheld > n / 2);
     free(hold);
     printf("# foot cleanup: slide before %.2f cm/frame, held points within %.4f mm, deepest %.4f mm below floor, "
-           "root lowered up to %.2f cm\n", before, 10 * worst, 10 * sink, st.max_root_drop);
+           "root lowered up to %.2f cm, %d contact frames left unheld at touch-down / lift-off\n", before, 10 * worst,
+           10 * sink, st.max_root_drop, unheld_edge);
     assert_true(worst < 0.1);  /* 1 mm in centimetres */
     assert_true(sink < 0.01);
     free(pts);
