@@ -883,7 +883,9 @@ int gpm_compose_run(const gpm_model_t *m, const gpm_compose_script_t *sc, const 
                 size_t l = strlen(S->note);
                 snprintf(S->note + l, sizeof S->note - l, "%sends %.2f s %s%s", l ? "; " : "", fabs(end_err),
                          end_err > 0 ? "late" : "early",
-                         end_err < 0 && !has_loop(&P, sa[k], 0) ? ": its clip runs out and the model plays no loop for it" : "");
+                         end_err >= 0 ? ""
+                         : has_loop(&P, sa[k], 1) ? ": its clip runs out and no loop of it leaves after the transition enters"
+                                                  : ": its clip runs out and the model has no loop for it (--loops)");
             }
         }
     }

@@ -52,10 +52,11 @@ bandai2|walk 4s, run
 bandai2|walk 15s, run
 bandai2|walk 3s, run, walk 3s
 bandai2|walk 6s, run, walk 8s
-bandai3|wave, walk 3s, run
+bandai3|wave 4s, walk 6.8s, run
+bandai3|wave 9s, walk 12.3s, run
+bandai3|walk 6.8s, run, walk 4s
+bandai3|wave 5s, walk 6.8s, run, walk 3s
 bandai3|wave 9s, walk 14s, run
-bandai3|wave 4s, walk 4s, run
-bandai3|wave 3s, walk 10s, run
 EOF
 if command -v blender >/dev/null 2>&1; then
     # shellcheck disable=SC2086

@@ -265,6 +265,13 @@ static void test_timing_why(void **state)
     assert_non_null(strstr(c->steps[1].note, "plays loop jog-jog-1, which fails eval's checks: the script has no other way"));
     gpm_compose_destroy(c);
     gpm_model_destroy(&m);
+    /* a last step longer than its clip, without loops: it ends early and says why */
+    m = model_at(0, 0);
+    c = run(m, "walk 1s, jog 5s", 1);
+    assert_non_null(c);
+    assert_non_null(strstr(c->steps[1].note, "ends 1.97 s early: its clip runs out and the model has no loop for it"));
+    gpm_compose_destroy(c);
+    gpm_model_destroy(&m);
     m = model_at(0, 1);
     gpm_compose_script_t *s = NULL;
     assert_int_equal(gpm_compose_script_parse("t", "walk 1s, jog, walk", &s), 0);
