@@ -182,9 +182,10 @@ expect 0 "^flags: -S 20 --threads 2$" "$G" stage-flags graph -S 20 --iters 5 -q 
 expect 0 "^flags: --iters 5 --threads 2$" "$G" stage-flags fit -S 20 --iters 5 -q --threads 2
 expect 0 "^flags: --lead-in 4 --out-unit cm$" "$G" stage-flags export -S 20 --lead-in 4 --out-unit cm --k-nearest 2
 # (the reruns themselves are checked in tests/mk/mk.sh; the demo twice: the second run does nothing)
-# (small settings through the environment, which examples/Makefile's ?= defaults give way to)
+# (small settings through the environment, which examples/Makefile's ?= defaults give way to; the
+# demo's own three-step script needs its full settings' loops, so a two-step one here)
 for k in 1 2; do
-    DEMO_OUT=$N/demo GPMGM_FLAGS="-S 10 --max-per-pair 1 --k-nearest 4 --constrain-iters 10 --loops" GPMGM_FIT_FLAGS="--iters 10" \
+    DEMO_OUT=$N/demo COMPOSE_SCRIPT="walk 2s, jog" GPMGM_FLAGS="-S 10 --max-per-pair 1 --k-nearest 4 --constrain-iters 10 --loops" GPMGM_FIT_FLAGS="--iters 10" \
         sh examples/demo.sh "$G" >"$N/demo$k.log" 2>&1
 done
 [ -f "$N/demo/pipeline/clips/index.tsv" ] && ok || bad "#5 the demo made no index: $(tail -3 "$N/demo1.log")"
