@@ -206,7 +206,7 @@ int gpm_model_check(const gpm_model_t *m)
         CHECK(S->first >= 0 && S->last >= 0, "model: sequence %d (%s): negative frame range", s, S->action);
     }
 
-    CHECK(m->approx == GPM_APPROX_DENSE || ((m->approx == GPM_APPROX_DTC || m->approx == GPM_APPROX_FITC) &&
+    CHECK(m->approx == GPM_APPROX_DENSE || (GPM_APPROX_IS_SPARSE(m->approx) &&
                                             m->U.rows >= 1 && m->Ud.rows >= 1 && m->U.cols == m->X.cols &&
                                             m->Ud.cols == m->X.cols),
           "model: sparse approximation %d needs inducing inputs of X's %d columns", m->approx, m->X.cols);
@@ -1234,7 +1234,7 @@ static int read_model(const ld_t *ld, xmlNode *root, gpm_model_t *m)
         PUT(get_str(ld, c, "approx", 1, &a));
         m->approx = gpm_approx_parse(a);
         free(a);
-        if (m->approx != GPM_APPROX_DTC && m->approx != GPM_APPROX_FITC) return lerr(ld, c, "<sparse> approx: expected dtc or fitc");
+        if (!GPM_APPROX_IS_SPARSE(m->approx)) return lerr(ld, c, "<sparse> approx: expected dtc, fitc or vfe");
         xmlNode *u = want(ld, c, first_elem(c), "U");
         if (!u) return GPM_EDATA;
         PUT(node_mat(ld, u, &m->U, "sparse.U"));

@@ -94,9 +94,8 @@ int gpm_stage_fit_clips(const gpm_clip_t *const *clips, const char *const *actio
     if (approx) gpm_log(GPM_LOG_INFO, "[gpmgm fit] %d inducing points for f_O, %d for f_D", g.nind, g.nindd);
     gpm_gpdm_fit_t res;
     go.restart_every = o->checkpoint_every;
-    if (o->holdout_every > 0 && (approx || o->checkpoint_every > 0))
-        gpm_log(GPM_LOG_INFO, "[gpmgm fit] no held-out stop (%s): the fit runs to --iters",
-                approx ? "a sparse fit" : "--checkpoint-every keeps no state for it");
+    if (o->holdout_every > 0 && o->checkpoint_every > 0)
+        gpm_log(GPM_LOG_INFO, "[gpmgm fit] no held-out stop (--checkpoint-every keeps no state for it): the fit runs to --iters");
     if (o->checkpoint) {
         go.checkpoint = save_checkpoint;
         go.checkpoint_ctx = (void *)o->checkpoint;

@@ -5,7 +5,7 @@
 int gpm_pipeline_approx(const gpm_pipeline_opts_t *o, int N)
 {
     if (o->approx != GPM_APPROX_AUTO) return o->approx;
-    return N <= GPM_APPROX_AUTO_MAX_DENSE ? GPM_APPROX_DENSE : GPM_APPROX_FITC;
+    return N <= GPM_APPROX_AUTO_MAX_DENSE ? GPM_APPROX_DENSE : GPM_APPROX_DTC;
 }
 
 void gpm_pipeline_opts_init(gpm_pipeline_opts_t *o)

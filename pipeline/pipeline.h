@@ -71,7 +71,9 @@ typedef struct {
     gpm_gpdm_objective_t objective; /* what fit and constrain optimise (src/gpdm.h)
                                    * [GPM_GPDM_OBJ_FIXED] */
     int approx;                   /* GPM_APPROX_* of src/sgp.h for f_O and f_D [GPM_APPROX_AUTO: dense
-                                   * up to GPM_APPROX_AUTO_MAX_DENSE frames, FITC beyond] */
+                                   * up to GPM_APPROX_AUTO_MAX_DENSE frames, DTC beyond (README
+                                   * "Sparse fits": with the hyperparameters held it keeps the
+                                   * dense model's held-out errors on CMU 16, FITC and VFE do not)] */
     int inducing;                 /* inducing inputs M of a sparse fit (at most N) [256] */
     /* endpoints */
     gpm_endpoints_opts_t endpoints;

@@ -20,7 +20,7 @@ typedef struct gpm_gp gpm_gp_t;
  * not positive definite after jitter) or GPM_ENOMEM. */
 int gpm_gp_init(gpm_gp_t **gp, const gpm_kernel_t *k, const gpm_mat_t *X, const gpm_mat_t *T) GPM_RESULT_USED;
 void gpm_gp_destroy(gpm_gp_t *gp);
-/* The DTC or FITC approximation (sgp.h; approx GPM_APPROX_DTC or GPM_APPROX_FITC) of the same GP
+/* The DTC, FITC or VFE approximation (sgp.h; approx GPM_APPROX_DTC, _FITC or _VFE) of the same GP
  * with inducing inputs U (m x q): conditioned once in O(n m^2), then every prediction costs O(m)
  * for the mean and O(m^2) for the variance, as if the GP had m training points (gpm_gp_dims gives
  * n = m, the size of the work buffers). With U = X it is the exact GP. Returns as gpm_gp_init. */

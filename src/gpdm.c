@@ -195,7 +195,7 @@ int gpm_gpdm_init_approx(gpm_gpdm_t *m, const gpm_mat_t *Y, int nseq, const int 
             return gpm_error(GPM_EUSAGE, "GPDM: sequence %d (rows %d..%d) must have at least 2 rows", s + 1, a, b - 1);
     }
     if (!gpm_mat_all_finite(Y)) return gpm_error(GPM_EUSAGE, "GPDM: observations are not finite");
-    if (approx != GPM_APPROX_DENSE && approx != GPM_APPROX_DTC && approx != GPM_APPROX_FITC)
+    if (approx != GPM_APPROX_DENSE && !GPM_APPROX_IS_SPARSE(approx))
         return gpm_error(GPM_EUSAGE, "GPDM: unknown approximation %d", approx);
     if (approx != GPM_APPROX_DENSE && (nind < 1 || nind > N))
         return gpm_error(GPM_EUSAGE, "GPDM: %d inducing points for %d frames; need 1..%d", nind, N, N);
@@ -418,10 +418,17 @@ int gpm_gpdm_holdout_score(const gpm_gpdm_t *m, double *score)
     gpm_kernel_t ko = {GPM_KERNEL_RBF, {m->theta[0], m->theta[1], m->theta[2], 0}};
     gpm_kernel_t kd = {GPM_KERNEL_LIN_RBF, {m->thetad[0], m->thetad[1], m->thetad[2], m->thetad[3]}};
     double er = 0, vr = 0, es = 0, vs = 0;
-    if ((rc = gpm_gp_residuals_sq(&ko, m->theta[2], &m->X, &m->Y, NULL, r)) < 0) goto done;
+    /* a sparse fit is scored by its own approximation (sgp.h, O(N M^2)) */
+    if ((rc = m->approx ? gpm_sgp_residuals_sq(&ko, m->approx, m->X.data, m->X.ld, N, m->U.data, m->U.ld, m->nind, q, m->Y.data,
+                                               m->Y.ld, m->D, NULL, r)
+                        : gpm_gp_residuals_sq(&ko, m->theta[2], &m->X, &m->Y, NULL, r)) < 0)
+        goto done;
     for (int i = 0; i < N; i++) er += r[i];
     for (int d = 0; d < m->D; d++) vr += cblas_ddot(N, m->Y.data + (size_t)d * (size_t)m->Y.ld, 1, m->Y.data + (size_t)d * (size_t)m->Y.ld, 1);
-    if ((rc = gpm_gp_residuals_sq(&kd, m->thetad[3], &Xin, &Xout, NULL, r)) < 0) goto done;
+    if ((rc = m->approx ? gpm_sgp_residuals_sq(&kd, m->approx, Xin.data, Xin.ld, M, m->Ud.data, m->Ud.ld, m->nindd, q, Xout.data,
+                                               Xout.ld, q, NULL, r)
+                        : gpm_gp_residuals_sq(&kd, m->thetad[3], &Xin, &Xout, NULL, r)) < 0)
+        goto done;
     for (int i = 0; i < M; i++) es += r[i];
     for (int c = 0; c < q; c++)
         for (int i = 0; i < M; i++) {
@@ -917,7 +924,7 @@ int gpm_gpdm_fit(gpm_gpdm_t *m, const gpm_gpdm_opts_t *o, gpm_gpdm_fit_t *res)
     lbfgsfloatval_t *x = lbfgs_malloc(np);
     double *g = gpm_malloc((size_t)np, sizeof *g);
     double *best = gpm_malloc((size_t)np, sizeof *best);
-    int holdout = o->holdout_every > 0 && o->restart_every == 0 && !m->approx && o->iters > 0;
+    int holdout = o->holdout_every > 0 && o->restart_every == 0 && o->iters > 0;
     double *ho_p = holdout ? gpm_malloc((size_t)np, sizeof *ho_p) : NULL;
     r.holdout_iteration = -1;
     if (!x || !g || !best || (holdout && !ho_p)) {

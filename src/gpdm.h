@@ -84,8 +84,8 @@ typedef struct {
      * checks without a better score and ends at the best-scoring point, so iters is a cap. The
      * fit's X keeps moving long after the held-out errors have settled (they then wander by
      * 10-40% with the iteration count), so without it a model depends on where the fit stops.
-     * Exact fits without restarts only (a sparse fit's N is too large for the N x N inverses, and
-     * a checkpoint does not hold the stop's state). 0: off [0] */
+     * Fits without restarts only (a checkpoint does not hold the stop's state); a sparse fit is
+     * scored through its own approximation. 0: off [0] */
     int holdout_every;
     int holdout_patience;           /* [3] */
 } gpm_gpdm_opts_t;
@@ -260,7 +260,7 @@ int gpm_gp_residuals_sq(const gpm_kernel_t *k, double beta, const gpm_mat_t *X, 
  * reconstruction error (sum over frames of the leave-one-out |y_t - E[f_O(x_t)]|^2 over the sum of
  * |y_t|^2, Y centred) plus ln of the pooled held-out one-step error (the same for f_D's pairs over
  * the sum of |x_{t+1} - x_t|^2). Both ratios are scale-free, so the sum weighs a relative change
- * of either the same. Exact GPs (the sparse terms are not used). */
+ * of either the same. A sparse problem's through its own approximation (sgp.h), O(N M^2). */
 int gpm_gpdm_holdout_score(const gpm_gpdm_t *m, double *score) GPM_RESULT_USED;
 
 /* A 64-bit hash (FNV-1a) of what a fit's trajectory depends on apart from the iteration cap: the

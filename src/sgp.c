@@ -12,6 +12,7 @@ struct gpm_sgp {
     /* the last factor */
     gpm_kernel_t k;
     int approx;
+    double jit_rel; /* the jitter K_uu got, over mean diag(K_uu) */
     const double *X, *U, *T;
     int ldx, ldu, ldt;
     double *V;     /* m x n: L_uu^-1 K_uf */
@@ -34,7 +35,7 @@ struct gpm_sgp {
     double *g;     /* n: diag(G) */
 };
 
-static const char *const approx_names[] = {"dense", "dtc", "fitc", "auto"};
+static const char *const approx_names[] = {"dense", "dtc", "fitc", "vfe", "auto"};
 
 const char *gpm_approx_name(int approx)
 {
@@ -130,7 +131,11 @@ static int tri_inverse(const double *L, int m, double *inv)
     return info == 0 ? 0 : gpm_error(GPM_ENUM, "sparse GP: triangular inverse failed (info=%d)", (int)info);
 }
 
-/* K_uu's Cholesky factor, with jitter only when it is needed. */
+static double jitter_rel = GPM_SGP_JITTER;
+
+void gpm_sgp_set_jitter(double rel) { jitter_rel = rel >= 0.0 && isfinite(rel) ? rel : GPM_SGP_JITTER; }
+
+/* K_uu's Cholesky factor with the fixed jitter (sgp.h), x10 per retry where even that fails. */
 static int chol_uu(gpm_sgp_t *s)
 {
     const int m = s->m;
@@ -139,12 +144,13 @@ static int chol_uu(gpm_sgp_t *s)
     double md = 0.0;
     for (int a = 0; a < m; a++) md += tmp[(size_t)a * (size_t)m + (size_t)a];
     md /= m;
-    double jit = 0.0;
+    double jit = jitter_rel * md;
     for (int tries = 0; tries <= 5; tries++) {
         memcpy(s->Luu, tmp, (size_t)m * (size_t)m * sizeof(double));
         for (int a = 0; a < m; a++) s->Luu[(size_t)a * (size_t)m + (size_t)a] += jit;
         if (LAPACKE_dpotrf_work(LAPACK_COL_MAJOR, 'L', m, s->Luu, m) == 0) {
-            if (jit > 0.0) gpm_log(GPM_LOG_DEBUG, "sparse GP: inducing kernel needed jitter %g", jit);
+            if (tries > 0) gpm_log(GPM_LOG_DEBUG, "sparse GP: inducing kernel needed jitter %g", jit);
+            s->jit_rel = md > 0.0 ? jit / md : 0.0;
             return 0;
         }
         jit = jit == 0.0 ? 1e-8 * md : jit * 10.0;
@@ -157,8 +163,8 @@ int gpm_sgp_factor(gpm_sgp_t *s, const gpm_kernel_t *k, int approx, const double
 {
     int rc = gpm_kernel_check(k);
     if (rc < 0) return rc;
-    if (approx != GPM_APPROX_DTC && approx != GPM_APPROX_FITC)
-        return gpm_error(GPM_EUSAGE, "sparse GP: approximation must be dtc or fitc, found %d", approx);
+    if (!GPM_APPROX_IS_SPARSE(approx))
+        return gpm_error(GPM_EUSAGE, "sparse GP: approximation must be dtc, fitc or vfe, found %d", approx);
     const int n = s->n, m = s->m, q = s->q, d = s->d;
     s->k = *k;
     s->approx = approx;
@@ -172,18 +178,21 @@ int gpm_sgp_factor(gpm_sgp_t *s, const gpm_kernel_t *k, int approx, const double
     gpm_kernel_cross(k, U, ldu, m, X, ldx, n, q, s->Kuf, m);
     memcpy(s->V, s->Kuf, (size_t)m * (size_t)n * sizeof(double));
     cblas_dtrmm(CblasColMajor, CblasLeft, CblasLower, CblasNoTrans, CblasNonUnit, m, n, 1.0, s->Luinv, m, s->V, m);
-    double s2 = noise_var(k), ld = 0.0;
+    double s2 = noise_var(k), ld = 0.0, tr = 0.0;
     for (int i = 0; i < n; i++) {
         double l = s2;
-        if (approx == GPM_APPROX_FITC) {
+        if (approx != GPM_APPROX_DTC) {
             const double *vi = s->V + (size_t)i * (size_t)m;
             /* k_ii - q_ii >= 0 in exact arithmetic; rounding may leave it a hair below */
             double r = gpm_kernel_diag(k, X + i, ldx, q) - cblas_ddot(m, vi, 1, vi, 1);
-            l += r > 0.0 ? r : 0.0;
+            r = r > 0.0 ? r : 0.0;
+            if (approx == GPM_APPROX_FITC) l += r;
+            else tr += r;
         }
         s->lam[i] = l;
         ld += log(l);
     }
+    ld += tr / s2;
     /* B = I + (V Lambda^-1/2)(V Lambda^-1/2)' */
     for (int i = 0; i < n; i++) {
         double sc = 1.0 / sqrt(s->lam[i]);
@@ -213,6 +222,19 @@ int gpm_sgp_factor(gpm_sgp_t *s, const gpm_kernel_t *k, int approx, const double
     return 0;
 }
 
+/* diag(K^-1)_i = 1/l_i - |L_B^-1 v_i|^2 / l_i^2, with E = L_B^-1 V left in s->E. */
+static void diag_inverse(gpm_sgp_t *s, double *out)
+{
+    const int n = s->n, m = s->m;
+    memcpy(s->E, s->V, (size_t)m * (size_t)n * sizeof(double));
+    cblas_dtrmm(CblasColMajor, CblasLeft, CblasLower, CblasNoTrans, CblasNonUnit, m, n, 1.0, s->LBinv, m, s->E, m);
+    for (int i = 0; i < n; i++) {
+        const double *ei = s->E + (size_t)i * (size_t)m;
+        double li = s->lam[i];
+        out[i] = 1.0 / li - cblas_ddot(m, ei, 1, ei, 1) / (li * li);
+    }
+}
+
 int gpm_sgp_grad(gpm_sgp_t *s, double c, const double *scale, double *dX, int lddx, double *dU, int lddu, double *dlt)
 {
     const int n = s->n, m = s->m, q = s->q, d = s->d;
@@ -223,31 +245,34 @@ int gpm_sgp_grad(gpm_sgp_t *s, double c, const double *scale, double *dX, int ld
         double sc = scale ? scale[e] : 1.0;
         for (int i = 0; i < n; i++) s->At[(size_t)e * (size_t)n + (size_t)i] = sc * s->alpha[(size_t)e * (size_t)n + (size_t)i];
     }
-    /* g = diag(G) = c diag(K^-1) - 1/2 |alpha S|^2 row by row; diag(K^-1)_i = 1/l_i - |L_B^-1 v_i|^2 / l_i^2 */
-    memcpy(s->E, s->V, (size_t)m * (size_t)n * sizeof(double));
-    cblas_dtrmm(CblasColMajor, CblasLeft, CblasLower, CblasNoTrans, CblasNonUnit, m, n, 1.0, s->LBinv, m, s->E, m);
+    /* g = diag(G) = c diag(K^-1) - 1/2 |alpha S|^2 row by row */
+    diag_inverse(s, s->g);
     for (int i = 0; i < n; i++) {
-        const double *ei = s->E + (size_t)i * (size_t)m;
-        double li = s->lam[i], a2 = 0.0;
+        double a2 = 0.0;
         for (int e = 0; e < d; e++) {
             double a = s->At[(size_t)e * (size_t)n + (size_t)i];
             a2 += a * a;
         }
-        s->g[i] = c * (1.0 / li - cblas_ddot(m, ei, 1, ei, 1) / (li * li)) - 0.5 * a2;
+        s->g[i] = c * s->g[i] - 0.5 * a2;
     }
-    /* E = L_uu^-T B^-1 V (so K^-1 P' = Lambda^-1 E'), P = L_uu^-T V */
-    cblas_dtrmm(CblasColMajor, CblasLeft, CblasLower, CblasTrans, CblasNonUnit, m, n, 1.0, s->LBinv, m, s->E, m);
-    cblas_dtrmm(CblasColMajor, CblasLeft, CblasLower, CblasTrans, CblasNonUnit, m, n, 1.0, s->Luinv, m, s->E, m);
+    /* E = L_uu^-T B^-1 V = (L_B^-1 L_uu^-1)' (L_B^-1 V) (so K^-1 P' = Lambda^-1 E'): the two
+     * triangular factors multiplied first (m^3), then one m x n pass instead of two; P = L_uu^-T V */
+    memcpy(s->Guu, s->Luinv, (size_t)m * (size_t)m * sizeof(double));
+    cblas_dtrmm(CblasColMajor, CblasLeft, CblasLower, CblasNoTrans, CblasNonUnit, m, m, 1.0, s->LBinv, m, s->Guu, m);
+    cblas_dtrmm(CblasColMajor, CblasLeft, CblasLower, CblasTrans, CblasNonUnit, m, n, 1.0, s->Guu, m, s->E, m);
     memcpy(s->P, s->V, (size_t)m * (size_t)n * sizeof(double));
     cblas_dtrmm(CblasColMajor, CblasLeft, CblasLower, CblasTrans, CblasNonUnit, m, n, 1.0, s->Luinv, m, s->P, m);
     /* H' = P G = c E Lambda^-1 - 1/2 (P alpha S)(alpha S)', minus P diag(g) for FITC (m x n, so
      * every pass runs along columns of E and P) */
     cblas_dgemm(CblasColMajor, CblasNoTrans, CblasNoTrans, m, d, n, 1.0, s->P, m, s->At, n, 0.0, s->Pa, m);
-    int fitc = s->approx == GPM_APPROX_FITC;
+    /* FITC's Lambda_ii and VFE's trace term both carry k_ii - q_ii: weighted by dF/dLambda_ii = g_i
+     * in FITC, by the constant c / sigma^2 in VFE */
+    int fitc = s->approx == GPM_APPROX_FITC, vfe = s->approx == GPM_APPROX_VFE;
+    double wv = c / noise_var(k);
     for (int i = 0; i < n; i++) {
         double *hi = s->H + (size_t)i * (size_t)m;
         const double *ei = s->E + (size_t)i * (size_t)m, *pi = s->P + (size_t)i * (size_t)m;
-        double a = c / s->lam[i], b = fitc ? s->g[i] : 0.0;
+        double a = c / s->lam[i], b = fitc ? s->g[i] : vfe ? wv : 0.0;
         for (int j = 0; j < m; j++) hi[j] = a * ei[j] - b * pi[j];
     }
     cblas_dgemm(CblasColMajor, CblasNoTrans, CblasTrans, m, n, d, -0.5, s->Pa, m, s->At, n, 1.0, s->H, m);
@@ -258,33 +283,73 @@ int gpm_sgp_grad(gpm_sgp_t *s, double c, const double *scale, double *dX, int ld
             double v = 0.5 * (s->Guu[(size_t)b * (size_t)m + (size_t)a] + s->Guu[(size_t)a * (size_t)m + (size_t)b]);
             s->Guu[(size_t)b * (size_t)m + (size_t)a] = s->Guu[(size_t)a * (size_t)m + (size_t)b] = v;
         }
+    /* the jitter is jit_rel mean(diag K_uu), so each k(u_a, u_a) also enters every diagonal entry */
+    double tg = 0.0;
+    for (int a = 0; a < m; a++) tg += s->Guu[(size_t)a * (size_t)m + (size_t)a];
+    for (int a = 0; a < m; a++) s->Guu[(size_t)a * (size_t)m + (size_t)a] += s->jit_rel * tg / m;
     /* dF/dK_uf = 2 H' */
     cblas_dscal(n * m, 2.0, s->H, 1);
     gpm_kernel_cross_grad(k, s->U, s->ldu, m, s->X, s->ldx, n, q, s->H, m, s->Kuf, m, dU, lddu, dX, lddx, dlt);
     gpm_kernel_cross_grad(k, s->U, s->ldu, m, s->U, s->ldu, m, q, s->Guu, m, NULL, 0, dU, lddu, dU, lddu, dlt);
     double sg = 0.0;
     for (int i = 0; i < n; i++) sg += s->g[i];
-    if (fitc) {
-        /* Lambda_ii carries k(x_i, x_i): RBF variance, and for the dynamics kernel lin |x_i|^2 */
+    double sw = fitc ? sg : wv * n, trace = 0.0;
+    if (fitc || vfe) {
+        /* Lambda_ii (the trace) carries k(x_i, x_i): RBF variance, and for the dynamics kernel lin |x_i|^2 */
         if (k->type == GPM_KERNEL_LIN_RBF) {
             double sx = 0.0;
             for (int i = 0; i < n; i++) {
-                double x2 = 0.0;
+                double x2 = 0.0, wi = fitc ? s->g[i] : wv;
                 for (int e = 0; e < q; e++) {
                     double x = s->X[(size_t)e * (size_t)s->ldx + (size_t)i];
                     x2 += x * x;
-                    dX[(size_t)e * (size_t)lddx + (size_t)i] += 2.0 * k->theta[0] * s->g[i] * x;
+                    dX[(size_t)e * (size_t)lddx + (size_t)i] += 2.0 * k->theta[0] * wi * x;
                 }
-                sx += s->g[i] * x2;
+                sx += wi * x2;
             }
             dlt[0] += k->theta[0] * sx;
-            dlt[2] += k->theta[2] * sg;
+            dlt[2] += k->theta[2] * sw;
         } else {
-            dlt[1] += k->theta[1] * sg;
+            dlt[1] += k->theta[1] * sw;
         }
     }
-    dlt[np - 1] = -sg * noise_var(k);
+    if (vfe) {
+        /* tr(K_ff - Q) again (factor's loop): d (c tr / sigma^2) / d ln theta_noise = c tr / sigma^2 */
+        for (int i = 0; i < n; i++) {
+            const double *vi = s->V + (size_t)i * (size_t)m;
+            double r = gpm_kernel_diag(k, s->X + i, s->ldx, q) - cblas_ddot(m, vi, 1, vi, 1);
+            trace += r > 0.0 ? r : 0.0;
+        }
+    }
+    dlt[np - 1] = -sg * noise_var(k) + wv * trace;
     return 0;
+}
+
+int gpm_sgp_residuals(gpm_sgp_t *s, double *fit, double *loo)
+{
+    const int n = s->n, d = s->d;
+    if (loo) diag_inverse(s, s->g);
+    for (int i = 0; i < n; i++) {
+        double a2 = 0.0;
+        for (int c = 0; c < d; c++) {
+            double a = s->alpha[(size_t)c * (size_t)n + (size_t)i];
+            a2 += a * a;
+        }
+        if (fit) fit[i] = s->lam[i] * s->lam[i] * a2;
+        if (loo) loo[i] = a2 / (s->g[i] * s->g[i]);
+    }
+    return 0;
+}
+
+int gpm_sgp_residuals_sq(const gpm_kernel_t *k, int approx, const double *X, int ldx, int n, const double *U, int ldu, int m,
+                         int q, const double *T, int ldt, int d, double *fit, double *loo)
+{
+    gpm_sgp_t *s = NULL;
+    double logdet;
+    int rc = gpm_sgp_init(&s, n, m, q, d);
+    if (rc == 0 && (rc = gpm_sgp_factor(s, k, approx, X, ldx, U, ldu, T, ldt, &logdet)) == 0) rc = gpm_sgp_residuals(s, fit, loo);
+    gpm_sgp_destroy(s);
+    return rc;
 }
 
 int gpm_sgp_posterior(const gpm_sgp_t *s, double *beta, double *C)

@@ -6,8 +6,12 @@
  * (leave-one-out) reconstruction and one-step errors after the same number of iterations, the
  * sparse one within 10% of the dense one as the target. GPM_BENCH_FULL=1 also runs the target
  * fit: 20,000 frames, M = 256, the pipeline's default iterations (300), under 10 min and 2 GB.
- * GPM_BENCH_SIZES=500,2000 limits the sizes, GPM_BENCH_APPROX=dtc benches DTC instead. One BLAS thread. Exit status 1 when a target is
- * missed. */
+ * GPM_BENCH_SIZES=500,2000 limits the sizes, GPM_BENCH_APPROX=dtc benches DTC instead, GPM_BENCH_M the
+ * inducing points (256), GPM_BENCH_ITERS the iterations of the held-out comparison (300, the
+ * pipeline's), GPM_BENCH_DENSE=0 skips the dense runs, GPM_BENCH_THREADS the BLAS threads of the
+ * target fit (1; everything else runs on one). Wall and CPU seconds, peak RSS and the load average
+ * before and after each run are printed. Exit status 1 when a target is missed. */
+#define _DEFAULT_SOURCE 1 /* getloadavg */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -26,11 +30,17 @@ void openblas_set_num_threads(int num_threads);
 #define NCLIPS 10
 static const char *const trials[NCLIPS] = {"16_01", "16_02", "16_03", "16_04", "16_05",
                                            "16_06", "16_07", "16_09", "16_10", "16_15"};
-#define MIND 256
-#define ERR_ITERS 60
+static int MIND = 256, ERR_ITERS = 300, THREADS = 1, child_threads = 1;
+
+static double load1(void)
+{
+    double l[1];
+    return getloadavg(l, 1) == 1 ? l[0] : -1.0;
+}
 
 typedef struct {
-    double eval_s, eval_cpu, peak_mb, fit_s, fit_cpu, recon_loo, onestep_loo;
+    double eval_s, eval_cpu, peak_mb, fit_s, fit_cpu, recon_loo, onestep_loo, recon_loo_exact, onestep_loo_exact;
+    double load0, load1; /* the 1-minute load average before and after */
     int evals_timed, iterations, ok;
 } result_t;
 
@@ -85,6 +95,7 @@ static void run_child(gpm_clip_t **clips, int nclips, int approx, int evals, int
 {
     result_t r;
     memset(&r, 0, sizeof r);
+    openblas_set_num_threads(child_threads);
     const char **actions = malloc((size_t)nclips * sizeof *actions);
     for (int c = 0; c < nclips; c++) actions[c] = trials[c % NCLIPS];
     gpm_pipeline_opts_t o;
@@ -123,11 +134,17 @@ static void run_child(gpm_clip_t **clips, int nclips, int approx, int evals, int
         r.fit_cpu = gpm_cpu_seconds() - c0;
         r.iterations = m->fit.iterations;
         if (N <= 4000) {
+            /* the model's own held-out errors (a sparse model's through its approximation), and
+             * for a sparse model also the exact GPs' at its latent points */
             gpm_constrain_figures_t fg;
-            if (gpm_constrain_figures(m, 0, NULL, &fg) < 0) goto out;
-            for (int a = 0; a < fg.nactions; a++) {
-                r.recon_loo += fg.recon_loo[a] / fg.nactions;
-                r.onestep_loo += fg.onestep_loo[a] / fg.nactions;
+            for (int pass = 0; pass < (m->approx ? 2 : 1); pass++) {
+                if (pass == 1) m->approx = GPM_APPROX_DENSE;
+                if (gpm_constrain_figures(m, 0, NULL, &fg) < 0) goto out;
+                double *rl = pass ? &r.recon_loo_exact : &r.recon_loo, *ol = pass ? &r.onestep_loo_exact : &r.onestep_loo;
+                for (int a = 0; a < fg.nactions; a++) {
+                    *rl += fg.recon_loo[a] / fg.nactions;
+                    *ol += fg.onestep_loo[a] / fg.nactions;
+                }
             }
         }
     }
@@ -145,6 +162,7 @@ static int run(gpm_clip_t **clips, int nclips, int approx, int evals, int iters,
     memset(r, 0, sizeof *r);
     if (pipe(p) < 0) return -1;
     fflush(stdout);
+    double l0 = load1();
     pid_t pid = fork();
     if (pid < 0) return -1;
     if (pid == 0) {
@@ -156,13 +174,20 @@ static int run(gpm_clip_t **clips, int nclips, int approx, int evals, int iters,
     close(p[0]);
     int st;
     waitpid(pid, &st, 0);
+    r->load0 = l0;
+    r->load1 = load1();
     return got == (ssize_t)sizeof *r && r->ok ? 0 : -1;
 }
 
 int main(void)
 {
+    const char *ev;
+    if ((ev = getenv("GPM_BENCH_M")) && atoi(ev) > 0) MIND = atoi(ev);
+    if ((ev = getenv("GPM_BENCH_ITERS")) && atoi(ev) > 0) ERR_ITERS = atoi(ev);
+    if ((ev = getenv("GPM_BENCH_THREADS")) && atoi(ev) > 0) THREADS = atoi(ev);
+    int want_dense = !((ev = getenv("GPM_BENCH_DENSE")) && strcmp(ev, "0") == 0);
     openblas_set_num_threads(1);
-    gpm_log_set_level(GPM_LOG_WARN);
+    gpm_log_set_level(!getenv("GPM_BENCH_VERBOSE") ? GPM_LOG_WARN : atoi(getenv("GPM_BENCH_VERBOSE")) > 1 ? GPM_LOG_DEBUG : GPM_LOG_INFO);
     const char *dir = getenv("MOCAP_DIR");
     char path[4096];
     gpm_clip_t *src[NCLIPS];
@@ -182,34 +207,38 @@ int main(void)
         for (const char *p = e; *p && ns < 8; p = strchr(p, ',') ? strchr(p, ',') + 1 : p + strlen(p)) sizes[ns++] = atoi(p);
     }
     const char *ea = getenv("GPM_BENCH_APPROX");
-    int sp = ea && strcmp(ea, "dtc") == 0 ? GPM_APPROX_DTC : GPM_APPROX_FITC;
+    int sp = ea && GPM_APPROX_IS_SPARSE(gpm_approx_parse(ea)) ? gpm_approx_parse(ea) : GPM_APPROX_FITC;
     const char *spn = gpm_approx_name(sp);
     int full = getenv("GPM_BENCH_FULL") && strcmp(getenv("GPM_BENCH_FULL"), "1") == 0, missed = 0;
     printf("sparse GPs: CMU 16 (10 trials, 120 Hz) repeated with 1e-3 noise, q = 3, M = %d inducing points, %s\n", MIND, spn);
     printf("(wall and CPU seconds: on a shared machine the CPU figure is the steadier one)\n");
-    printf("%7s  %-6s  %12s  %12s  %10s  %s\n", "N", "GPs", "wall s/eval", "CPU s/eval", "peak MB", "notes");
+    printf("%7s  %-6s  %12s  %12s  %10s  %s\n", "N", "GPs", "wall s/eval", "CPU s/eval", "peak MB", "load average before/after, notes");
     for (int k = 0; k < ns; k++) {
         int N = sizes[k], nclips;
         gpm_clip_t **clips;
         if (make_clips(src, N, &clips, &nclips) < 0) return 1;
         result_t d = {0}, s = {0};
-        int dense_ok = N <= 8000; /* 20,000 frames need 2 x 3.2 GB of N x N kernels */
+        int dense_ok = N <= 8000 && want_dense; /* 20,000 frames need 2 x 3.2 GB of N x N kernels */
         int iters = N == 2000 ? ERR_ITERS : 0;
         if (dense_ok) {
             if (run(clips, nclips, GPM_APPROX_DENSE, N <= 2000 ? 3 : 1, iters, &d) == 0)
-                printf("%7d  %-6s  %12.4f  %12.4f  %10.1f  %s\n", N, "dense", d.eval_s, d.eval_cpu, d.peak_mb, N == 2000 ? "(+ fit)" : "");
+                printf("%7d  %-6s  %12.4f  %12.4f  %10.1f  %.1f/%.1f %s\n", N, "dense", d.eval_s, d.eval_cpu, d.peak_mb, d.load0, d.load1, N == 2000 ? "(+ fit)" : "");
             else
                 printf("%7d  %-6s  failed\n", N, "dense");
-        } else {
+        } else if (want_dense) {
             printf("%7d  %-6s  %12s  %12s  %10.0f  not run: its N x N kernels alone are %.1f GB\n", N, "dense", "-", "-",
                    gpm_gpdm_bytes_needed(N, 60, 3) / 1048576.0, gpm_gpdm_bytes_needed(N, 60, 3) / 1e9);
         }
         if (run(clips, nclips, sp, 3, iters, &s) == 0)
-            printf("%7d  %-6s  %12.4f  %12.4f  %10.1f  %s\n", N, spn, s.eval_s, s.eval_cpu, s.peak_mb, N == 2000 ? "(+ fit)" : "");
+            printf("%7d  %-6s  %12.4f  %12.4f  %10.1f  %.1f/%.1f %s\n", N, spn, s.eval_s, s.eval_cpu, s.peak_mb, s.load0, s.load1, N == 2000 ? "(+ fit)" : "");
         else
             printf("%7d  %-6s  failed\n", N, spn);
         if (dense_ok && d.eval_s > 0 && s.eval_s > 0)
             printf("         %s / dense: CPU time per evaluation %.3fx, peak memory %.3fx\n", spn, s.eval_cpu / d.eval_cpu, s.peak_mb / d.peak_mb);
+        if (iters > 0 && s.ok)
+            printf("         %s after %d of %d iterations (%.1f s CPU): held-out reconstruction %.4g, one-step %.4g (the exact GPs at its "
+                   "latent points: %.4g, %.4g)\n", spn, s.iterations, ERR_ITERS, s.fit_cpu, s.recon_loo, s.onestep_loo, s.recon_loo_exact,
+                   s.onestep_loo_exact);
         if (iters > 0 && d.ok && s.ok) {
             double rr = s.recon_loo / d.recon_loo, ro = s.onestep_loo / d.onestep_loo;
             printf("         after %d iterations (dense %.1f s, %s %.1f s CPU), held-out (LOO) errors, mean over the 10 trials:\n"
@@ -222,10 +251,14 @@ int main(void)
             result_t t;
             gpm_pipeline_opts_t po;
             gpm_pipeline_opts_init(&po);
-            if (run(clips, nclips, sp, 1, po.iters, &t) == 0) {
+            child_threads = THREADS;
+            int rc = run(clips, nclips, sp, 1, po.iters, &t);
+            child_threads = 1;
+            if (rc == 0) {
                 int met = t.fit_s < 600 && t.peak_mb < 2048;
-                printf("  target fit: %d frames, M = %d, %d iterations in %.1f s wall (%.1f s CPU), peak %.0f MB  [target < 600 s, < 2048 MB: %s]\n",
-                       N, MIND, t.iterations, t.fit_s, t.fit_cpu, t.peak_mb, met ? "met" : "MISSED");
+                printf("  target fit: %d frames, M = %d, %d iterations, %d BLAS thread(s): %.1f s wall, %.1f s CPU, peak RSS %.0f MB, "
+                       "load average %.1f before, %.1f after  [target < 600 s wall, < 2048 MB: %s]\n",
+                       N, MIND, t.iterations, THREADS, t.fit_s, t.fit_cpu, t.peak_mb, t.load0, t.load1, met ? "met" : "MISSED");
                 missed += !met;
             } else {
                 printf("  target fit: failed\n");

@@ -44,8 +44,12 @@ static void test_equals_dense(void **state)
 {
     (void)state;
     const int N = 36, D = 5, q = 3;
+    /* jit 0: the formulas exactly (1e-8); jit 1: the fixed default jitter, which moves them by
+     * about the jitter over the noise */
+    for (int jit = 0; jit <= 1; jit++)
     for (int nseq = 1; nseq <= 3; nseq += 2)
-        for (int approx = GPM_APPROX_DTC; approx <= GPM_APPROX_FITC; approx++) {
+        for (int approx = GPM_APPROX_DTC; approx <= GPM_APPROX_VFE; approx++) {
+            gpm_sgp_set_jitter(jit ? GPM_SGP_JITTER : 0.0);
             gpm_gpdm_t d, s;
             problem(&d, N, D, q, nseq, GPM_APPROX_DENSE, 0);
             problem(&s, N, D, q, nseq, approx, N);
@@ -74,21 +78,22 @@ static void test_equals_dense(void **state)
                 e += (gs[i] - gd[i]) * (gs[i] - gd[i]);
                 n2 += gd[i] * gd[i];
             }
-            printf("[ INFO     ] %s, %d sequence(s), M = N: objective %.15g vs dense %.15g (rel %.1e), gradient rel %.1e\n",
-                   gpm_approx_name(approx), nseq, fs, fd, fabs(fs - fd) / fabs(fd), sqrt(e / n2));
-            assert_true(fabs(fs - fd) <= 1e-8 * fabs(fd));
-            assert_true(sqrt(e / n2) <= 1e-6);
+            printf("[ INFO     ] %s, %d sequence(s), M = N, jitter %g: objective %.15g vs dense %.15g (rel %.1e), gradient rel %.1e\n",
+                   gpm_approx_name(approx), nseq, jit ? GPM_SGP_JITTER : 0.0, fs, fd, fabs(fs - fd) / fabs(fd), sqrt(e / n2));
+            assert_true(fabs(fs - fd) <= (jit ? 1e-4 : 1e-8) * fabs(fd));
+            assert_true(sqrt(e / n2) <= (jit ? 1e-3 : 1e-6));
             free(gd);
             free(gs);
             gpm_gpdm_destroy(&d);
             gpm_gpdm_destroy(&s);
         }
+    gpm_sgp_set_jitter(GPM_SGP_JITTER);
 }
 
 static void test_fd(void **state)
 {
     (void)state;
-    for (int approx = GPM_APPROX_DTC; approx <= GPM_APPROX_FITC; approx++) {
+    for (int approx = GPM_APPROX_DTC; approx <= GPM_APPROX_VFE; approx++) {
         gpm_gpdm_t m;
         problem(&m, 40, 4, 3, 2, approx, 9);
         int np = gpm_gpdm_nparams(&m), fixed = m.N * m.q + 1;

@@ -2,7 +2,8 @@
  * they equal the exact GP term (to 1e-8 relative); with fewer inducing points they equal the same
  * formulas evaluated directly with n x n matrices; their gradients with respect to the inputs, the
  * inducing inputs and the log hyperparameters match central finite differences; the posterior
- * (beta, C) gives the dense predictive mean and variance when U = X. */
+ * (beta, C) gives the dense predictive mean and variance when U = X; the residuals (in sample and
+ * leave-one-out) equal brute-force ones on the explicit approximate covariance. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -75,6 +76,14 @@ static double sparse_F(gpm_sgp_t *s, const gpm_kernel_t *k, int approx, const do
 static const gpm_kernel_t kobs = {GPM_KERNEL_RBF, {0.8, 1.3, 30.0, 0.0}};
 static const gpm_kernel_t kdyn = {GPM_KERNEL_LIN_RBF, {0.7, 0.9, 0.4, 25.0}};
 
+/* Inputs, inducing inputs and targets of the tests with fewer inducing points. */
+static void inputs(double *X, int n, double *U, int m, int q, double *T, int d)
+{
+    points(X, n, q, 0.3);
+    points(U, m, q, 1.9);
+    for (int i = 0; i < n * d; i++) T[i] = sin(0.13 * i) + 0.05 * (i % 4);
+}
+
 /* M = N inducing points at the training inputs: the exact GP term. */
 static void test_equals_dense_at_m_eq_n(void **state)
 {
@@ -90,7 +99,7 @@ static void test_equals_dense_at_m_eq_n(void **state)
         for (int j = 0; j < n; j++)
             for (int i = 0; i < j; i++) K[j * n + i] = K[i * n + j];
         double fd = dense_F(K, n, T, d, c, scale);
-        for (int approx = GPM_APPROX_DTC; approx <= GPM_APPROX_FITC; approx++) {
+        for (int approx = GPM_APPROX_DTC; approx <= GPM_APPROX_VFE; approx++) {
             gpm_sgp_t *s;
             assert_int_equal(gpm_sgp_init(&s, n, n, q, d), 0);
             double fs = sparse_F(s, k, approx, X, n, X, n, T, d, c, scale);
@@ -110,17 +119,18 @@ static void test_equals_explicit(void **state)
     const int n = 40, m = 9, q = 3, d = 3;
     double X[40 * 3], U[9 * 3], T[40 * 3], scale[3] = {1.0, 0.7, 1.2};
     double *K = malloc((size_t)n * n * sizeof *K);
-    points(X, n, q, 0.3);
-    points(U, m, q, 1.9);
-    for (int i = 0; i < n * d; i++) T[i] = sin(0.13 * i) + 0.05 * (i % 4);
+    inputs(X, n, U, m, q, T, d);
     for (int t = 0; t < 2; t++) {
         const gpm_kernel_t *k = t ? &kdyn : &kobs;
-        for (int approx = GPM_APPROX_DTC; approx <= GPM_APPROX_FITC; approx++) {
+        for (int approx = GPM_APPROX_DTC; approx <= GPM_APPROX_VFE; approx++) {
             gpm_sgp_t *s;
             assert_int_equal(gpm_sgp_init(&s, n, m, q, d), 0);
             double fs = sparse_F(s, k, approx, X, n, U, m, T, d, 1.5, scale);
             explicit_K(k, approx, X, n, U, m, q, K);
-            double fe = dense_F(K, n, T, d, 1.5, scale);
+            /* VFE: c tr(K_ff - Q) / sigma^2 on top of DTC's term (K's diagonal is q_ii + sigma^2) */
+            double prec = k->theta[k->type == GPM_KERNEL_LIN_RBF ? 3 : 2], tr = 0.0;
+            for (int i = 0; i < n && approx == GPM_APPROX_VFE; i++) tr += gpm_kernel_diag(k, X + i, n, q) + 1.0 / prec - K[i * n + i];
+            double fe = dense_F(K, n, T, d, 1.5, scale) + 1.5 * tr * prec;
             assert_true(fabs(fs - fe) <= 1e-9 * (1.0 + fabs(fe)));
             gpm_sgp_destroy(s);
         }
@@ -139,6 +149,7 @@ static void check_grad(const gpm_kernel_t *k0, int approx)
     gpm_sgp_t *s;
     assert_int_equal(gpm_sgp_init(&s, n, m, q, d), 0);
     gpm_kernel_t k = *k0;
+    gpm_sgp_set_jitter(1e-3); /* the jitter follows mean diag(K_uu): its gradient must too (large, to show) */
     sparse_F(s, &k, approx, X, n, U, m, T, d, c, scale);
     assert_int_equal(gpm_sgp_grad(s, c, scale, dX, n, dU, m, dlt), 0);
     const double h = 1e-6;
@@ -174,6 +185,7 @@ static void check_grad(const gpm_kernel_t *k0, int approx)
     printf("[ INFO     ] %s kernel %d: max |analytic - finite difference| %.2e of max |grad| %.2e\n", gpm_approx_name(approx),
            k.type, maxerr, maxg);
     assert_true(maxerr <= 1e-6 * (1.0 + maxg));
+    gpm_sgp_set_jitter(0.0);
     gpm_sgp_destroy(s);
 }
 
@@ -184,6 +196,8 @@ static void test_grad_fd(void **state)
     check_grad(&kobs, GPM_APPROX_FITC);
     check_grad(&kdyn, GPM_APPROX_DTC);
     check_grad(&kdyn, GPM_APPROX_FITC);
+    check_grad(&kobs, GPM_APPROX_VFE);
+    check_grad(&kdyn, GPM_APPROX_VFE);
 }
 
 /* U = X: the posterior's mean and variance are the dense GP's. */
@@ -223,13 +237,73 @@ static void test_posterior_dense(void **state)
     gpm_mat_destroy(&mean);
 }
 
+/* gpm_sgp_residuals against brute force on the explicit K = Q + Lambda: held out, each row
+ * predicted from the other n - 1 by conditioning the (n - 1) x (n - 1) joint, and in sample, the
+ * posterior mean (gpm_sgp_posterior's beta) at the training inputs. */
+static void test_residuals(void **state)
+{
+    (void)state;
+    const int n = 25, m = 7, q = 3, d = 2;
+    double X[25 * 3], U[7 * 3], T[25 * 2], fit[25], loo[25], beta[7 * 2], C[7 * 7];
+    double *K = malloc((size_t)n * n * sizeof *K), *S = malloc((size_t)n * n * sizeof *S), kfu[7];
+    inputs(X, n, U, m, q, T, d);
+    for (int t = 0; t < 2; t++) {
+        const gpm_kernel_t *k = t ? &kdyn : &kobs;
+        for (int approx = GPM_APPROX_DTC; approx <= GPM_APPROX_VFE; approx++) {
+            gpm_sgp_t *s;
+            double ld, e_loo = 0.0, e_fit = 0.0;
+            assert_int_equal(gpm_sgp_init(&s, n, m, q, d), 0);
+            assert_int_equal(gpm_sgp_factor(s, k, approx, X, n, U, m, T, n, &ld), 0);
+            assert_int_equal(gpm_sgp_residuals(s, fit, loo), 0);
+            assert_int_equal(gpm_sgp_posterior(s, beta, C), 0);
+            explicit_K(k, approx, X, n, U, m, q, K);
+            for (int i = 0; i < n; i++) {
+                /* the joint without row i, and its cross-covariance with row i */
+                int r = 0;
+                double kx[25], rhs[25 * 2];
+                for (int a = 0; a < n; a++) {
+                    if (a == i) continue;
+                    int c2 = 0;
+                    for (int b = 0; b < n; b++)
+                        if (b != i) S[c2++ * (n - 1) + r] = K[b * n + a];
+                    kx[r] = K[i * n + a];
+                    for (int e = 0; e < d; e++) rhs[e * (n - 1) + r] = T[e * n + a];
+                    r++;
+                }
+                assert_int_equal(LAPACKE_dposv(LAPACK_COL_MAJOR, 'L', n - 1, d, S, n - 1, rhs, n - 1), 0);
+                double r2 = 0.0, f2 = 0.0;
+                gpm_kernel_cross(k, U, m, m, X + i, n, 1, q, kfu, m);
+                for (int e = 0; e < d; e++) {
+                    double mu = cblas_ddot(n - 1, kx, 1, rhs + e * (n - 1), 1) - T[e * n + i];
+                    double mf = cblas_ddot(m, kfu, 1, beta + e * m, 1) - T[e * n + i];
+                    r2 += mu * mu;
+                    f2 += mf * mf;
+                }
+                e_loo = fmax(e_loo, fabs(loo[i] - r2) / (r2 + 1e-300));
+                e_fit = fmax(e_fit, fabs(fit[i] - f2) / (f2 + 1e-300));
+            }
+            printf("[ INFO     ] %s kernel %d: residuals vs brute force, held out %.1e, in sample %.1e (relative, worst row)\n",
+                   gpm_approx_name(approx), k->type, e_loo, e_fit);
+            assert_true(e_loo <= 1e-7);
+            assert_true(e_fit <= 1e-7);
+            gpm_sgp_destroy(s);
+        }
+    }
+    free(K);
+    free(S);
+}
+
 int main(void)
 {
+    /* the formulas exactly: the tests compare with n x n matrices that carry no jitter (the
+     * default jitter's effect is test_gpdm_sparse's) */
+    gpm_sgp_set_jitter(0.0);
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_equals_dense_at_m_eq_n),
         cmocka_unit_test(test_equals_explicit),
         cmocka_unit_test(test_grad_fd),
         cmocka_unit_test(test_posterior_dense),
+        cmocka_unit_test(test_residuals),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -9,6 +9,7 @@
 #include "gpdm.h"
 #include "matrix_text.h"
 #include "model.h"
+#include "pipeline.h"
 #include "version.h"
 
 #define CMD "fit"
@@ -16,7 +17,9 @@
 static void usage(FILE *fp)
 {
     gpm_gpdm_opts_t d;
+    gpm_pipeline_opts_t pd;
     gpm_gpdm_opts_init(&d);
+    gpm_pipeline_opts_init(&pd);
     fprintf(fp,
             "Usage: gpmgm fit --matrix Y.txt [options] -o MODEL.xml\n"
             "       gpmgm fit (--action LABEL CLIP... [--action ...] | --actions FILE) [options] -o MODEL.xml\n"
@@ -42,10 +45,12 @@ static void usage(FILE *fp)
             "      --tol T           stop when f fell by < T*max(1,|f|) over 10 iterations; 0 off [%g]\n"
             "      --stop-at F       stop once the objective is <= F [off]\n"
             "      --memory M        L-BFGS corrections [%d]\n"
-            "      --init-noise S    add N(0, S^2) noise (seeded by --seed) to the PCA start [%g]\n",
+            "      --init-noise S    add N(0, S^2) noise (seeded by --seed) to the PCA start [%g]\n"
+            "      --approx A        f_O, f_D GPs: dense, dtc, fitc, vfe; auto: dense up to %d rows [%s]\n"
+            "      --inducing M      inducing points of a sparse fit [%d]\n",
             d.q, d.objective == GPM_GPDM_OBJ_FIXED ? "fixed" : "reference", d.theta_fixed[0], d.theta_fixed[1],
             d.theta_fixed[2], d.thetad_fixed[0], d.thetad_fixed[1], d.thetad_fixed[2], d.thetad_fixed[3], d.lambda, d.iters,
-            d.tol, d.memory, d.init_noise);
+            d.tol, d.memory, d.init_noise, GPM_APPROX_AUTO_MAX_DENSE, gpm_approx_name(pd.approx), pd.inducing);
     fputs("\nClip form: one GPDM over clips grouped by action (the pipeline's first stage).\n", fp);
     gpm_cmd_fit_clips_help(fp);
     fputs("\nCommon options:\n", fp);
@@ -141,6 +146,8 @@ static int save_model(const char *path, const char *matrix_path, const gpm_mat_t
     memcpy(md->theta, m->theta, sizeof md->theta);
     memcpy(md->thetad, m->thetad, sizeof md->thetad);
     md->lambda = m->lambda;
+    md->approx = m->approx;
+    if (m->approx && ((rc = gpm_mat_dup(&md->U, &m->U)) < 0 || (rc = gpm_mat_dup(&md->Ud, &m->Ud)) < 0)) goto done;
     rc = gpm_model_save(path, md);
 done:
     gpm_model_destroy(&md);
@@ -148,7 +155,7 @@ done:
 }
 
 enum { O_MATRIX = 2001, O_SEGMENTS, O_INITX, O_DIMS, O_THETA, O_THETAD, O_LAMBDA, O_BALANCED, O_ITERS, O_TOL,
-       O_STOPAT, O_MEMORY, O_NOISE, O_OBJECTIVE };
+       O_STOPAT, O_MEMORY, O_NOISE, O_OBJECTIVE, O_APPROX, O_INDUCING };
 
 int gpm_cmd_fit(int argc, char **argv)
 {
@@ -160,10 +167,12 @@ int gpm_cmd_fit(int argc, char **argv)
         {"iters", required_argument, NULL, O_ITERS},     {"tol", required_argument, NULL, O_TOL},
         {"stop-at", required_argument, NULL, O_STOPAT},  {"memory", required_argument, NULL, O_MEMORY},
         {"init-noise", required_argument, NULL, O_NOISE}, {"objective", required_argument, NULL, O_OBJECTIVE},
+        {"approx", required_argument, NULL, O_APPROX},   {"inducing", required_argument, NULL, O_INDUCING},
         GPM_COMMON_LONGOPTS,
         {NULL, 0, NULL, 0}};
     gpm_common_opts_t co;
     gpm_gpdm_opts_t o;
+    gpm_pipeline_opts_t po; /* the clip form's --approx and --inducing, their defaults and auto rule */
     const char *matrix = NULL, *initx = NULL, *segments = NULL;
     double theta[3], thetad[4];
     int have_theta = 0, have_thetad = 0, have_lambda = 0, c, r;
@@ -176,6 +185,7 @@ int gpm_cmd_fit(int argc, char **argv)
             return gpm_cmd_fit_clips(argc, argv);
     gpm_common_opts_init(&co);
     gpm_gpdm_opts_init(&o);
+    gpm_pipeline_opts_init(&po);
     optind = 1;
     while ((c = getopt_long(argc, argv, GPM_COMMON_SHORTOPTS, longopts, NULL)) != -1) {
         if ((r = gpm_cli_common_opt(CMD, c, optarg, &co)) > 0) continue;
@@ -222,6 +232,13 @@ int gpm_cmd_fit(int argc, char **argv)
         case O_NOISE:
             if (gpm_cli_parse_double(optarg, &o.init_noise) < 0 || o.init_noise < 0) return gpm_cli_usage(CMD, "--init-noise expects a number >= 0, found '%s'", optarg);
             break;
+        case O_APPROX:
+            po.approx = gpm_approx_parse(optarg);
+            if (po.approx < 0) return gpm_cli_usage(CMD, "--approx expects dense, dtc, fitc, vfe or auto, found '%s'", optarg);
+            break;
+        case O_INDUCING:
+            if (gpm_cli_int_opt(CMD, "inducing", optarg, 1, 1000000, &po.inducing) < 0) return GPM_EXIT_USAGE;
+            break;
         default: return gpm_cli_bad_option(CMD, argv);
         }
     }
@@ -249,7 +266,8 @@ int gpm_cmd_fit(int argc, char **argv)
         r = gpm_error(GPM_EUSAGE, "--segments: row %d is beyond the %d rows of %s", starts[nseq - 1], Y.rows, matrix);
         goto fail;
     }
-    if ((r = gpm_gpdm_init(&m, &Y, nseq, starts, o.q)) < 0) {
+    int approx = gpm_pipeline_approx(&po, Y.rows);
+    if ((r = gpm_gpdm_init_approx(&m, &Y, nseq, starts, o.q, approx, approx ? (po.inducing < Y.rows ? po.inducing : Y.rows) : 0)) < 0) {
         gpm_error_wrap(r, "%s", matrix);
         goto fail;
     }
@@ -263,6 +281,7 @@ int gpm_cmd_fit(int argc, char **argv)
     } else if ((r = gpm_gpdm_init_start(&m, &o)) < 0) {
         goto fail;
     }
+    if ((r = gpm_gpdm_init_inducing(&m)) < 0) goto fail;
     /* under the fixed objective the values given are the ones held */
     if (have_theta) memcpy(o.objective == GPM_GPDM_OBJ_FIXED ? o.theta_fixed : m.theta, theta, sizeof theta);
     if (have_thetad) memcpy(o.objective == GPM_GPDM_OBJ_FIXED ? o.thetad_fixed : m.thetad, thetad, sizeof thetad);

@@ -94,11 +94,11 @@ static const popt_t popts[] = {
     {"iters", required_argument, O_ITERS, "N", U_FIT, "optimiser iterations"},
     {"balanced", no_argument, O_BALANCED, NULL, U_FIT, "lambda = D/q (balanced GPDM)"},
     {"approx", required_argument, O_APPROX, "A", U_FIT,
-     "f_O, f_D GPs: dense, dtc, fitc; auto: dense up to " GPM_STR(GPM_APPROX_AUTO_MAX_DENSE) " frames"},
-    {"inducing", required_argument, O_INDUCING, "M", U_FIT, "inducing points of a sparse fit (dtc, fitc)"},
+     "f_O, f_D GPs: dense, dtc, fitc, vfe; auto: dense up to " GPM_STR(GPM_APPROX_AUTO_MAX_DENSE) " frames"},
+    {"inducing", required_argument, O_INDUCING, "M", U_FIT, "inducing points of a sparse fit (dtc, fitc, vfe)"},
     {"holdout-every", required_argument, O_HOEVERY, "K", U_FIT,
      "check the held-out (leave-one-out) errors every K iterations, stop when\n"
-     "                            they stop improving, keep the best point; 0 = off (exact fits\n"
+     "                            they stop improving, keep the best point; 0 = off (fits\n"
      "                            without --checkpoint-every)"},
     {"holdout-patience", required_argument, O_HOPAT, "N", U_FIT, "held-out checks without improvement before the stop"},
     {"checkpoint-every", required_argument, O_CKPT_EVERY, "K", U_FIT,
