@@ -1,16 +1,17 @@
-/* bench_sparse: dense against sparse (FITC, M inducing points) GPDM fits at growing N on real
- * shared mocap: CMU subject 16's ten trials at their 120 Hz (4,130 frames), repeated with small
- * Gaussian noise (1e-3 of each channel's range, seeded) to reach N = 500, 2,000, 8,000, 20,000
- * frames. Each configuration runs in its own child process, so its peak RSS is its own. Printed:
- * time per objective+gradient evaluation, peak memory, and at N = 2,000 both models' held-out
- * (leave-one-out) reconstruction and one-step errors after the same number of iterations, the
- * sparse one within 10% of the dense one as the target. GPM_BENCH_FULL=1 also runs the target
- * fit: 20,000 frames, M = 256, the pipeline's default iterations (300), under 10 min and 2 GB.
- * GPM_BENCH_SIZES=500,2000 limits the sizes, GPM_BENCH_APPROX=dtc benches DTC instead, GPM_BENCH_M the
- * inducing points (256), GPM_BENCH_ITERS the iterations of the held-out comparison (300, the
- * pipeline's), GPM_BENCH_DENSE=0 skips the dense runs, GPM_BENCH_THREADS the BLAS threads of the
- * target fit (1; everything else runs on one). Wall and CPU seconds, peak RSS and the load average
- * before and after each run are printed. Exit status 1 when a target is missed. */
+/* bench_sparse: dense against sparse (DTC, auto's choice; M inducing points) GPDM fits at growing
+ * N on real shared mocap: CMU subject 16's ten trials at their 120 Hz (4,130 frames), repeated with
+ * small Gaussian noise (1e-3 of each channel's range, seeded) to reach N = 500, 2,000, 8,000,
+ * 20,000 frames. Each configuration runs in its own child process, so its peak RSS is its own.
+ * Printed: time per objective+gradient evaluation, peak memory, and at N = 2,000 both models'
+ * held-out (leave-one-out) reconstruction and one-step errors after the default fit, the sparse
+ * ones within 10% of the dense ones as the target. GPM_BENCH_FULL=1 also runs the target fit:
+ * 20,000 frames, M = 256, the pipeline's default fit (300 iterations at most, held-out stop), under
+ * 10 min and 2 GB. Knobs: GPM_BENCH_SIZES=500,2000 the sizes, GPM_BENCH_APPROX=fitc|vfe another
+ * approximation, GPM_BENCH_M the inducing points (256), GPM_BENCH_ITERS the iteration cap of the
+ * held-out comparison (300, the pipeline's), GPM_BENCH_DENSE=0 no dense runs, GPM_BENCH_THREADS the
+ * BLAS threads of the target fit (1; everything else runs on one), GPM_BENCH_VERBOSE=1|2 the fit's
+ * log. Wall and CPU seconds, peak RSS and the load average before and after each run are printed.
+ * Exit status 1 when a target is missed. */
 #define _DEFAULT_SOURCE 1 /* getloadavg */
 #include <math.h>
 #include <stdint.h>
@@ -207,7 +208,7 @@ int main(void)
         for (const char *p = e; *p && ns < 8; p = strchr(p, ',') ? strchr(p, ',') + 1 : p + strlen(p)) sizes[ns++] = atoi(p);
     }
     const char *ea = getenv("GPM_BENCH_APPROX");
-    int sp = ea && GPM_APPROX_IS_SPARSE(gpm_approx_parse(ea)) ? gpm_approx_parse(ea) : GPM_APPROX_FITC;
+    int sp = ea && GPM_APPROX_IS_SPARSE(gpm_approx_parse(ea)) ? gpm_approx_parse(ea) : GPM_APPROX_DTC; /* auto's */
     const char *spn = gpm_approx_name(sp);
     int full = getenv("GPM_BENCH_FULL") && strcmp(getenv("GPM_BENCH_FULL"), "1") == 0, missed = 0;
     printf("sparse GPs: CMU 16 (10 trials, 120 Hz) repeated with 1e-3 noise, q = 3, M = %d inducing points, %s\n", MIND, spn);
@@ -241,9 +242,10 @@ int main(void)
                    s.onestep_loo_exact);
         if (iters > 0 && d.ok && s.ok) {
             double rr = s.recon_loo / d.recon_loo, ro = s.onestep_loo / d.onestep_loo;
-            printf("         after %d iterations (dense %.1f s, %s %.1f s CPU), held-out (LOO) errors, mean over the 10 trials:\n"
+            printf("         after the fits (at most %d iterations; dense ran %d in %.1f s CPU, %s %d in %.1f s), held-out (LOO) errors, "
+                   "mean over the 10 trials:\n"
                    "           reconstruction dense %.4g %s %.4g (%.3fx), one-step dense %.4g %s %.4g (%.3fx)  [target <= 1.10x: %s]\n",
-                   ERR_ITERS, d.fit_cpu, spn, s.fit_cpu, d.recon_loo, spn, s.recon_loo, rr, d.onestep_loo, spn, s.onestep_loo, ro,
+                   ERR_ITERS, d.iterations, d.fit_cpu, spn, s.iterations, s.fit_cpu, d.recon_loo, spn, s.recon_loo, rr, d.onestep_loo, spn, s.onestep_loo, ro,
                    rr > 1.10 || ro > 1.10 ? "MISSED" : "met");
             if (rr > 1.10 || ro > 1.10) missed++;
         }
