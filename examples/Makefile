@@ -35,17 +35,22 @@ plots: $(PLOTS)
 # The final model keeps only the kept paths' candidates; the project stage's file has them all.
 $(OUT)/latent.svg: $(GPMGM_MODEL) $(OUT)/project.xml
 	$(gpmgm_q)$(GPMGM) plot $< --latent $@ --candidates-from $(OUT)/project.xml
-$(OUT)/strip.svg: $(GPMGM_MODEL)
-	$(gpmgm_q)$(GPMGM) plot $< --strip $@ --path 1
+# The strip draws the clip as export wrote it (the feet after the cleanup).
+$(OUT)/strip.svg: $(GPMGM_MODEL) $(GPMGM_INDEX)
+	$(gpmgm_q)$(GPMGM) plot $< --strip $@ --path 1 -d $(OUT)/clips
 
 # Authoring: a clip composed from an action script (its timing report .tsv is written last: the
 # target), then the page showing every transition and the composed clip moving. Walk / jog / walk:
-# a return; on these clips the walk -> jog transition enters the jog after the jog -> walk one
-# leaves it, so the jog goes on through its loop kept for that (prune), which makes it 4 s or more.
+# a return (where the walk -> jog transition enters the jog after the jog -> walk one leaves it, it
+# goes on through the jog's loop prune keeps for that).
+# Other settings (GPMGM_FLAGS) may keep no loop that makes the return: then compose refuses it,
+# naming the step, and the demo composes COMPOSE_FALLBACK instead.
 COMPOSE_SCRIPT ?= walk 3s, jog 4s, walk 3s
+COMPOSE_FALLBACK ?= jog 2s, walk 4s
 author: $(OUT)/report.html
 $(OUT)/composed.tsv: $(GPMGM_MODEL) Makefile
-	$(gpmgm_q)$(GPMGM) compose $< --script "$(COMPOSE_SCRIPT)" -o $(OUT)/composed.bvh
+	$(gpmgm_q)$(GPMGM) compose $< --script "$(COMPOSE_SCRIPT)" -o $(OUT)/composed.bvh || \
+	    $(GPMGM) compose $< --script "$(COMPOSE_FALLBACK)" -o $(OUT)/composed.bvh
 $(OUT)/report.html: $(GPMGM_MODEL) $(GPMGM_INDEX) $(OUT)/composed.tsv
 	$(gpmgm_q)$(GPMGM) report $< -d $(OUT)/clips --clip $(OUT)/composed.bvh -o $@
 
