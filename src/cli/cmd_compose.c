@@ -94,6 +94,7 @@ int gpm_cmd_compose(int argc, char **argv)
     if (argc - optind != 1) return gpm_cli_usage(CMD, "expected one model file, found %d argument(s)", argc - optind);
     if (!script == !script_file) return gpm_cli_usage(CMD, "give the script with --script TEXT or --script-file FILE");
     if (!co.out || strcmp(co.out, "-") == 0) return gpm_cli_usage(CMD, "-o OUT.bvh is required (a file: OUT.tsv goes beside it)");
+    if ((r = gpm_cli_check_out_file(CMD, "-o", co.out, 0)) != 0) return r;
     gpm_cli_apply(&co);
 
     gpm_model_t *m = NULL;

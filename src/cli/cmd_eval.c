@@ -270,6 +270,10 @@ int gpm_cmd_eval(int argc, char **argv)
         gpm_cli_usage(CMD, "%s", gpm_last_error());
         goto usage_fail;
     }
+    if (co.out && (r = gpm_cli_check_out_file(CMD, "-o", co.out, 0)) != 0) {
+        free(extra);
+        return r;
+    }
     gpm_cli_apply(&co);
     if (dir || nextra) {
         r = eval_clips(argv[optind], dir, extra, nextra, &o, co.out, co.verbosity);

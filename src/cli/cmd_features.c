@@ -238,6 +238,7 @@ int gpm_cmd_features(int argc, char **argv)
         }
     }
     if (!out) return gpm_cli_usage(CMD, "an output file is required (-o FILE)");
+    if ((rc = gpm_cli_check_out_file(CMD, "-o", out, 0)) != 0) return rc;
     if (dec) {
         if (!skel) return gpm_cli_usage(CMD, "--decode needs --skeleton CLIP (the clip the features came from)");
         if (optind != argc) return gpm_cli_usage(CMD, "unexpected argument '%s'", argv[optind]);

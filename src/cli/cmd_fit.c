@@ -245,6 +245,7 @@ int gpm_cmd_fit(int argc, char **argv)
     if (optind < argc) return gpm_cli_usage(CMD, "unexpected argument '%s'", argv[optind]);
     if (!matrix) return gpm_cli_usage(CMD, "--matrix is required (the clip path is not available yet)");
     if (!co.out) return gpm_cli_usage(CMD, "-o MODEL is required");
+    if ((r = gpm_cli_check_out_file(CMD, "-o", co.out, 0)) != 0) return r;
     if (have_lambda && o.balanced) return gpm_cli_usage(CMD, "--lambda and --balanced exclude each other");
     o.seed = co.seed;
     o.verbosity = co.verbosity;

@@ -147,6 +147,7 @@ int gpm_cmd_info(int argc, char **argv)
     }
     if (optind >= argc) return gpm_cli_usage("info", "expected at least one clip");
     if (positions && argc - optind != 1) return gpm_cli_usage("info", "--positions takes exactly one clip");
+    if (positions && (rc = gpm_cli_check_out_file("info", "--positions", positions, 0)) != 0) return rc;
     for (int i = optind; i < argc; i++) {
         gpm_clip_t *clip = NULL;
         rc = gpm_mocap_read(argv[i], &mo, &clip);

@@ -143,6 +143,7 @@ int gpm_cmd_particles(int argc, char **argv)
     if (argc - optind != 1) return gpm_cli_usage(CMD, "expected one model file, found %d argument(s)", argc - optind);
     o.seed = co.seed;
     if (gpm_particles_opts_check(&o) < 0) return gpm_cli_usage(CMD, "%s", gpm_last_error());
+    if (co.out && (r = gpm_cli_check_out_file(CMD, "-o", co.out, 0)) != 0) return r;
     gpm_cli_apply(&co);
 
     gpm_model_t *m = NULL;

@@ -61,6 +61,10 @@ int gpm_cmd_report(int argc, char **argv)
         gpm_cli_usage(CMD, "-o REPORT.html is required");
         goto usage_fail;
     }
+    if ((r = gpm_cli_check_out_file(CMD, "-o", co.out, 0)) != 0) {
+        free(clips);
+        return r;
+    }
     if (!dir && nclips == 0) {
         gpm_cli_usage(CMD, "nothing to show: give -d CLIPS and/or --clip FILE.bvh");
         goto usage_fail;

@@ -217,6 +217,11 @@ int gpm_cmd_track(int argc, char **argv)
         gpm_cli_usage(CMD, "%s", gpm_last_error());
         goto usage_fail;
     }
+    if ((co.out && gpm_cli_check_out_file(CMD, "-o", co.out, 0) != 0) ||
+        (svg_path && gpm_cli_check_out_file(CMD, "--svg", svg_path, 0) != 0)) {
+        free(specs);
+        return GPM_EXIT_USAGE;
+    }
     gpm_cli_apply(&co);
 
     gpm_model_t *m = NULL;

@@ -136,6 +136,16 @@ expect 2 "-o .*nofolder/x.bvh: cannot write into the folder" "$G" simulate "$F/m
 expect 2 "--latent .*nofolder/x.txt: cannot write into the folder" "$G" simulate "$F/missing.xml" -o "$F/x.bvh" --latent "$F/nofolder/x.txt"
 expect 2 "--latent .*nofolder/l.svg: cannot write into the folder" "$G" plot "$F/missing.xml" --latent "$F/nofolder/l.svg"
 expect 2 "--strip .*nofolder/s.svg: cannot write into the folder" "$G" plot "$F/missing.xml" --latent "$F/l.svg" --strip "$F/nofolder/s.svg"
+# ... and every other command that writes a file (before reading its input: the model is missing)
+expect 2 "-o .*nofolder/e.tsv: cannot write into the folder" "$G" eval "$F/missing.xml" -o "$F/nofolder/e.tsv"
+expect 2 "-o .*nofolder/f.txt: cannot write into the folder" "$G" features "$F/missing.bvh" -o "$F/nofolder/f.txt"
+expect 2 "--positions .*nofolder/p.tsv: cannot write into the folder" "$G" info "$F/missing.bvh" --positions "$F/nofolder/p.tsv"
+expect 2 "-o .*nofolder/m.xml: cannot write into the folder" "$G" fit --matrix "$F/missing.txt" -o "$F/nofolder/m.xml"
+expect 2 "-o .*nofolder/r.html: cannot write into the folder" "$G" report "$F/missing.xml" -d "$F" -o "$F/nofolder/r.html"
+expect 2 "-o .*afile/c.bvh: cannot write into the folder" "$G" compose "$F/missing.xml" --script "walk" -o "$F/afile/c.bvh"
+expect 2 "-o .*nofolder/t.csv: cannot write into the folder" "$G" track "$F/missing.xml" "$F/missing.bvh" -o "$F/nofolder/t.csv"
+expect 2 "--svg .*nofolder/t.svg: cannot write into the folder" "$G" track "$F/missing.xml" "$F/missing.bvh" --svg "$F/nofolder/t.svg"
+expect 2 "-o .*nofolder/p.txt: cannot write into the folder" "$G" particles "$F/missing.xml" -o "$F/nofolder/p.txt"
 absent "$F/l.svg" "plot refused"
 absent "$F/x.bvh" "simulate refused"
 # and a writable folder still works
