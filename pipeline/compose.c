@@ -35,6 +35,20 @@ void gpm_compose_script_destroy(gpm_compose_script_t *s)
 
 /* ---- the script ---------------------------------------------------------------------------- */
 
+/* Row r of sequence s as a person reads it: the source file's own 1-based frame and its time from
+ * the file's first frame (README "Conventions"); *src the file's name without its folder. */
+static int source_frame(const gpm_model_t *m, int s, int r, double *t, const char **src)
+{
+    int f = r + 1;
+    const char *slash;
+    *t = 0;
+    *src = "its clip";
+    if (s < 0 || s >= m->nseq) return f;
+    gpm_model_seq_frame(&m->seq[s], m->layout.frame_time, r, &f, t);
+    if (m->seq[s].source) *src = (slash = strrchr(m->seq[s].source, '/')) ? slash + 1 : m->seq[s].source;
+    return f;
+}
+
 static int is_sep(int c) { return c == ',' || c == ';' || c == '\n'; }
 
 /* A duration token: NUMBER UNIT with UNIT s, sec, ms (into seconds) or f (frames); *unit 's' or 'f'. */
@@ -792,18 +806,21 @@ int gpm_compose_run(const gpm_model_t *m, const gpm_compose_script_t *sc, const 
         if (k > 0 && fabs(err) > c->max_start_error) c->max_start_error = fabs(err);
         if (dur[k] < 0) {
             int s = S->seq, n = s >= 0 ? m->seq[s].nframes : 0;
+            double t0, t1;
+            const char *src;
+            int f0 = source_frame(m, s, S->seq_first, &t0, &src), f1 = source_frame(m, s, S->seq_last, &t1, &src);
             if (S->loops > 0)
-                snprintf(S->note, sizeof S->note, "played its %d-frame clip from frame %d, looped back %d time%s and "
-                         "left at frame %d: the transition to %s leaves before the one from %s enters",
-                         n, S->seq_first + 1, S->loops, S->loops > 1 ? "s" : "", S->seq_last + 1,
+                snprintf(S->note, sizeof S->note, "entered %s at frame %d (%.2f s), looped back %d time%s and left "
+                         "at frame %d (%.2f s): the transition to %s leaves before the one from %s enters",
+                         src, f0, t0, S->loops, S->loops > 1 ? "s" : "", f1, t1,
                          k + 1 < K ? sc->steps[k + 1].action : "?", k > 0 ? sc->steps[k - 1].action : "?");
             else if (S->seq_last >= n - 1)
-                snprintf(S->note, sizeof S->note, "played once to the end of its clip (frames %d-%d of %d)",
-                         S->seq_first + 1, S->seq_last + 1, n);
+                snprintf(S->note, sizeof S->note, "played once to the end of its clip (frames %d-%d of %s, "
+                         "%.2f-%.2f s)", f0, f1, src, t0, t1);
             else
-                snprintf(S->note, sizeof S->note,
-                         "played frames %d-%d of its %d-frame clip: the latest transition to %s leaves there",
-                         S->seq_first + 1, S->seq_last + 1, n, k + 1 < K ? sc->steps[k + 1].action : "?");
+                snprintf(S->note, sizeof S->note, "played frames %d-%d of %s (%.2f-%.2f s): the latest "
+                         "transition to %s leaves there", f0, f1, src, t0, t1,
+                         k + 1 < K ? sc->steps[k + 1].action : "?");
         }
         if (flawed[k] >= 0) {
             char pn[256] = "?";

@@ -196,7 +196,8 @@ static void test_timing(void **state)
     c = run(m2, "walk, jog 1s", 1);
     assert_non_null(c);
     assert_int_equal(c->steps[1].first, 60); /* walk from 0 leaves at its only switch, 60 */
-    assert_non_null(strstr(c->steps[0].note, "played frames 1-61 of its 120-frame clip: the latest transition to jog"));
+    assert_true(strstr(c->steps[0].note, "played frames 1-61 of ") &&
+                    strstr(c->steps[0].note, "the latest transition to jog leaves there"));
     assert_string_equal(c->steps[1].note, "");
     assert_int_equal(c->clip->nframes, 90);
     gpm_compose_destroy(c);
@@ -256,7 +257,7 @@ static void test_timing_why(void **state)
     assert_non_null(c);
     assert_int_equal(c->steps[1].loops, 1);
     assert_int_equal(c->steps[1].nframes, 2 + (110 - 101) + 2 + (90 - 36));
-    assert_non_null(strstr(c->steps[1].note, "looped back 1 time and left at frame 91"));
+    assert_non_null(strstr(c->steps[1].note, "looped back 1 time and left at frame 91 ("));
     gpm_compose_destroy(c);
     /* a loop that fails eval's checks still plays where nothing else plays the script, and says so */
     c = run_check(m, "walk 1s, jog, walk", 1, 1);
