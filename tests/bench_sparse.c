@@ -32,6 +32,8 @@ void openblas_set_num_threads(int num_threads);
 static const char *const trials[NCLIPS] = {"16_01", "16_02", "16_03", "16_04", "16_05",
                                            "16_06", "16_07", "16_09", "16_10", "16_15"};
 static int MIND = 256, ERR_ITERS = 300, THREADS = 1, child_threads = 1;
+/* GPM_BENCH_HOLDOUT=0: both fits run their full ERR_ITERS (like for like), not the default held-out stop */
+static int HOLDOUT = -1;
 
 static double load1(void)
 {
@@ -128,6 +130,7 @@ static void run_child(gpm_clip_t **clips, int nclips, int approx, int evals, int
     gpm_model_destroy(&m);
     if (iters > 0) {
         o.iters = iters;
+        if (HOLDOUT >= 0) o.holdout_every = HOLDOUT;
         t0 = gpm_wall_seconds();
         c0 = gpm_cpu_seconds();
         if (gpm_stage_fit_clips((const gpm_clip_t *const *)clips, actions, nclips, &o, &m) < 0) goto out;
@@ -186,6 +189,7 @@ int main(void)
     if ((ev = getenv("GPM_BENCH_M")) && atoi(ev) > 0) MIND = atoi(ev);
     if ((ev = getenv("GPM_BENCH_ITERS")) && atoi(ev) > 0) ERR_ITERS = atoi(ev);
     if ((ev = getenv("GPM_BENCH_THREADS")) && atoi(ev) > 0) THREADS = atoi(ev);
+    if ((ev = getenv("GPM_BENCH_HOLDOUT")) && *ev) HOLDOUT = atoi(ev);
     int want_dense = !((ev = getenv("GPM_BENCH_DENSE")) && strcmp(ev, "0") == 0);
     openblas_set_num_threads(1);
     gpm_log_set_level(!getenv("GPM_BENCH_VERBOSE") ? GPM_LOG_WARN : atoi(getenv("GPM_BENCH_VERBOSE")) > 1 ? GPM_LOG_DEBUG : GPM_LOG_INFO);
