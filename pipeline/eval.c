@@ -1,7 +1,6 @@
 /* eval.c: quality figures for a model's kept transitions (see eval.h for the definitions). */
 #include "eval.h"
 
-#include <ctype.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -228,24 +227,13 @@ typedef struct {
     double hthr;          /* contact height in skeleton units */
 } ctx_t;
 
-static int name_has(const char *name, const char *word)
-{
-    size_t n = strlen(word);
-    for (const char *p = name; *p; p++) {
-        size_t k = 0;
-        while (k < n && p[k] && tolower((unsigned char)p[k]) == word[k]) k++;
-        if (k == n) return 1;
-    }
-    return 0;
-}
-
 static void find_feet(const gpm_skeleton_t *s, int *feet, int *nfeet)
 {
     static const char *words[] = {"foot", "ankle", "toe"};
     *nfeet = 0;
     for (int w = 0; w < 3 && *nfeet == 0; w++)
         for (int j = 0; j < s->njoints && *nfeet < 4; j++)
-            if (!s->joints[j].end_site && name_has(s->joints[j].name, words[w])) feet[(*nfeet)++] = j;
+            if (!s->joints[j].end_site && gpm_name_has(s->joints[j].name, words[w])) feet[(*nfeet)++] = j;
 }
 
 /* Decode rows 0..n-1 of P and write the feet's world positions (n x nfeet x 3) into fp. */

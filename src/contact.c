@@ -40,7 +40,7 @@ int gpm_contact_opts_check(const gpm_contact_opts_t *o)
     return 0;
 }
 
-static int name_has(const char *name, const char *word)
+int gpm_name_has(const char *name, const char *word)
 {
     size_t n = strlen(word);
     for (const char *p = name; *p; p++) {
@@ -51,7 +51,7 @@ static int name_has(const char *name, const char *word)
     return 0;
 }
 
-static int is_ankle_name(const char *s) { return name_has(s, "foot") || name_has(s, "ankle"); }
+static int is_ankle_name(const char *s) { return gpm_name_has(s, "foot") || gpm_name_has(s, "ankle"); }
 
 /* The toe point below ankle a: a child named toe/ball, else the first joint child, else an end site. */
 static int toe_of(const gpm_skeleton_t *s, int a)
@@ -63,7 +63,7 @@ static int toe_of(const gpm_skeleton_t *s, int a)
             if (end < 0) end = j;
             continue;
         }
-        if (name_has(s->joints[j].name, "toe") || name_has(s->joints[j].name, "ball")) return j;
+        if (gpm_name_has(s->joints[j].name, "toe") || gpm_name_has(s->joints[j].name, "ball")) return j;
         if (first < 0) first = j;
     }
     return first >= 0 ? first : end;

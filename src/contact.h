@@ -50,6 +50,9 @@ void gpm_contact_opts_init(gpm_contact_opts_t *o);
 /* 0 or GPM_EUSAGE naming the bad setting. */
 int gpm_contact_opts_check(const gpm_contact_opts_t *o) GPM_RESULT_USED;
 
+/* 1 when joint name contains word (lower case) in any letter case: how feet, ankles and toes are
+ * recognised by name. */
+int gpm_name_has(const char *name, const char *word);
 /* Find the feet of s (spec NULL or "" = by name, else the override above). Returns the number
  * of feet (>= 0; 0 = none found, f->nfeet 0) or GPM_EUSAGE when the spec names an unknown joint
  * or a chain without knee and hip. */
