@@ -1,4 +1,6 @@
-/* cmd_info.c: `gpmgm info FILE...`: what a clip holds, in the units the rest of gpmgm uses. */
+/* cmd_info.c: `gpmgm info FILE...`: what a clip holds, in the units the rest of gpmgm uses, or
+ * what a model file holds (stage, actions, sizes, hyperparameters, kept paths): users reach for
+ * `info` on whatever gpmgm wrote, and a model is one of those files. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -11,6 +13,9 @@
 #include "commands.h"
 #include "mocap.h"
 #include "mocap_opts.h"
+#include "model.h"
+#include "model_lookup.h"
+#include "sgp.h"
 
 static void usage(FILE *fp)
 {
@@ -19,7 +24,9 @@ static void usage(FILE *fp)
     fprintf(fp,
             "Usage: gpmgm info [options] CLIP...\n\n"
             "Print each clip's skeleton (joints, channels), frames, frame rate, duration, length\n"
-            "unit and up axis. CLIP is PATH[:FIRST-LAST] (1-based, inclusive), BVH or AMC, .gz ok.\n\n"
+            "unit and up axis. CLIP is PATH[:FIRST-LAST] (1-based, inclusive), BVH or AMC, .gz ok.\n"
+            "A model file (.xml, .xml.gz) prints its stage, actions and sequences (frames, seconds),\n"
+            "sizes, hyperparameters, fit record and kept paths instead.\n\n"
             "Options:\n"
             "      --positions FILE  also write every joint's world position per frame (forward\n"
             "                        kinematics) as TSV: frame, joint, x, y, z (one clip only)\n");
@@ -102,6 +109,81 @@ static void print_info(const char *spec, const gpm_clip_t *c)
     else printf("height\t%.6g units (median over frames; rest pose %.6g)\n", hf, h);
 }
 
+static int is_model_path(const char *spec)
+{
+    size_t n = strlen(spec);
+    if (n > 3 && strcmp(spec + n - 3, ".gz") == 0) n -= 3;
+    return n > 4 && strncmp(spec + n - 4, ".xml", 4) == 0;
+}
+
+static int print_model(const char *path)
+{
+    gpm_model_t *m = NULL;
+    int rc = gpm_model_load(path, &m);
+    if (rc < 0) return rc;
+    double ft = m->layout.frame_time;
+    int *act = gpm_malloc((size_t)(m->nseq ? m->nseq : 1), sizeof(int));
+    int nact = act ? gpm_model_seq_actions(m, act) : GPM_ENOMEM;
+    if (nact < 0) {
+        free(act);
+        gpm_model_destroy(&m);
+        return nact;
+    }
+    printf("file\t%s\n", path);
+    printf("format\tgpmgm model (version %d)\n", m->version);
+    printf("stage\t%s\n", gpm_model_stage_name(m->stage));
+    if (ft > 0) printf("frame_time\t%.8f s (%.6g fps)\n", ft, 1.0 / ft);
+    printf("actions\t%d\n", nact);
+    for (int a = 0; a < nact; a++) {
+        int nseq = 0, nfr = 0;
+        const char *name = NULL;
+        for (int s = 0; s < m->nseq; s++)
+            if (act[s] == a) nseq++, nfr += m->seq[s].nframes, name = m->seq[s].action;
+        printf("action\t%d\t%s\t%d sequence%s, %d frames", a + 1, name, nseq, nseq == 1 ? "" : "s", nfr);
+        if (ft > 0) printf(", %.3f s", nfr * ft);
+        printf("\n");
+    }
+    for (int s = 0; s < m->nseq; s++) {
+        const gpm_model_seq_t *S = &m->seq[s];
+        printf("sequence\t%d\t%s\t%s\t%d frames", s + 1, S->action, S->source ? S->source : "-", S->nframes);
+        if (S->first >= 1) printf(" (source frames %d-%d)", S->first, S->last);
+        printf("\n");
+    }
+    printf("latent\t%d points x %d dims\n", m->X.rows, m->X.cols);
+    printf("observation_dims\t%d\n", m->D);
+    if (m->skel) printf("skeleton\t%d joints\n", m->skel->njoints);
+    printf("approx\t%s", gpm_approx_name(m->approx) ? gpm_approx_name(m->approx) : "?");
+    if (GPM_APPROX_IS_SPARSE(m->approx)) printf(" (%d inducing points for f_O, %d for f_D)", m->U.rows, m->Ud.rows);
+    printf("\n");
+    printf("theta\t%.6g %.6g %.6g (f_O: inverse width, variance, noise precision)\n", m->theta[0], m->theta[1],
+           m->theta[2]);
+    printf("thetad\t%.6g %.6g %.6g %.6g (f_D: linear, inverse width, RBF variance, precision)\n", m->thetad[0],
+           m->thetad[1], m->thetad[2], m->thetad[3]);
+    printf("fit\t%d iterations, objective %.10g -> %.10g, seed %lu\n", m->fit.iterations, m->fit.objective_start,
+           m->fit.objective_end, m->fit.seed);
+    if (m->fit.command && *m->fit.command) printf("command\t%s\n", m->fit.command);
+    if (m->stage >= GPM_STAGE_ENDPOINTS) printf("endpoints\t%d\n", m->nendpoints);
+    if (m->stage >= GPM_STAGE_CONSTRAINED) printf("constraints\t%d\n", m->nconstraints);
+    if (m->stage >= GPM_STAGE_INTERPOLATED) printf("candidates\t%d\n", m->ncandidates);
+    if (m->stage >= GPM_STAGE_GRAPH) {
+        printf("paths\t%d\n", m->npaths);
+        for (int k = 0; k < m->npaths; k++) {
+            const gpm_model_path_t *P = &m->paths[k];
+            int okf = P->from >= 0 && P->from < m->nseq, okt = P->to >= 0 && P->to < m->nseq;
+            printf("path\t%d\t%s -> %s\t%d nodes", k + 1, okf ? m->seq[P->from].action : "?",
+                   okt ? m->seq[P->to].action : "?", P->nnodes);
+            if (ft > 0) printf(", %.3f s", P->nnodes * ft);
+            printf(", cost %.6g\n", P->cost);
+        }
+    }
+    if (m->stage >= GPM_STAGE_REFIT)
+        printf("refit\t%d training rows + %d transition rows, f_D inverse width %.6g\n", m->refit.nbase,
+               m->refit.X.rows - m->refit.nbase, m->refit.thetad[1]);
+    free(act);
+    gpm_model_destroy(&m);
+    return 0;
+}
+
 /* World joint positions of every frame, for checks against other tools (make check-blender). */
 static int write_positions(const char *path, const gpm_clip_t *c)
 {
@@ -148,8 +230,15 @@ int gpm_cmd_info(int argc, char **argv)
     if (optind >= argc) return gpm_cli_usage("info", "expected at least one clip");
     if (positions && argc - optind != 1) return gpm_cli_usage("info", "--positions takes exactly one clip");
     if (positions && (rc = gpm_cli_check_out_file("info", "--positions", positions, 0)) != 0) return rc;
+    if (positions && is_model_path(argv[optind]))
+        return gpm_cli_usage("info", "--positions takes a clip, not a model file");
     for (int i = optind; i < argc; i++) {
         gpm_clip_t *clip = NULL;
+        if (is_model_path(argv[i])) {
+            if (i > optind) printf("\n");
+            if ((rc = print_model(argv[i])) < 0) status = gpm_cli_fail("info", rc);
+            continue;
+        }
         rc = gpm_mocap_read(argv[i], &mo, &clip);
         if (rc < 0) {
             status = gpm_cli_fail("info", rc);

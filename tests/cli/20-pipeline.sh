@@ -101,6 +101,16 @@ expect 0 'stage="constrained"' cat "$P/c.xml"
 expect 0 "build: export +done" "$G" build --actions "$P/sub/acts.txt" -S 10 --max-per-pair 1 --k-nearest 4 --iters 20 \
     --constrain-iters 20 -o "$P/model.xml" -d "$P/clips"
 expect 0 'stage="refit"' cat "$P/model.xml"
+# info on a model file: a summary of what it holds, not "unknown clip format"; path lines agree
+# with the file's path count
+expect 0 "^stage	refit$" "$G" info "$P/model.xml"
+expect 0 "^action	2	jog	1 sequence, [0-9]+ frames, [0-9.]+ s$" "$G" info "$P/model.xml"
+np=$(sed -n 's/.*<paths count="\([0-9]*\)".*/\1/p' "$P/model.xml")
+ni=$("$G" info "$P/model.xml" | grep -c '^path	')
+[ -n "$np" ] && [ "$ni" = "$np" ] && ok || bad "info lists $ni paths, the model holds ${np:-no count}"
+expect 2 "--positions takes a clip, not a model file" "$G" info --positions "$P/pos.tsv" "$P/model.xml"
+cp "$P/sub/acts.txt" "$P/sub/acts.xml"
+expect 1 "acts.xml:1: not a gpmgm model file" "$G" info "$P/sub/acts.xml"
 expect 0 "^clip" head -n 1 "$P/clips/index.tsv"
 pn=$(ls "$P/clips" | grep -c '\.bvh$')
 [ "$pn" -ge 2 ] && ok || bad "build -d wrote $pn clips, want >= 2"
