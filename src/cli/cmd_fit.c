@@ -250,6 +250,8 @@ int gpm_cmd_fit(int argc, char **argv)
     o.seed = co.seed;
     o.verbosity = co.verbosity;
     if (gpm_gpdm_opts_check(&o) < 0) return gpm_cli_usage(CMD, "%s", gpm_last_error());
+    /* the clip form's progress: a live line on a terminal, one line at the end (-v: every one) */
+    gpm_cli_progress_begin();
     gpm_cli_apply(&co);
 
     int status, *starts = NULL, nseq = 1;
@@ -299,6 +301,7 @@ int gpm_cmd_fit(int argc, char **argv)
     if (co.verbosity >= 1)
         gpm_log(GPM_LOG_INFO, "fit: %d x %d rows, %d sequence(s), q = %d: %d iterations in %.3f s, peak RSS %.1f MB",
                 m.N, m.D, m.nseq, m.q, res.iterations, res.wall_s, gpm_peak_rss() / 1048576.0);
+    gpm_cli_stage_done("");
     status = GPM_EXIT_OK;
     goto done;
 fail:

@@ -23,3 +23,8 @@ if [ -f "$PEERS_GPDM/Y_train_centered.txt" ]; then
 else
     echo "SKIP fit: PEERS_DIR not found ($PEERS_GPDM)"
 fi
+# progress like the clip form: at the default verbosity one summary line, not one per iteration
+awk 'BEGIN { for (t = 0; t < 40; t++) { for (k = 0; k < 4; k++) printf "%.5f ", sin(0.2 * t + k); print "" } }' >"$T/cyc.txt"
+"$G" fit --matrix "$T/cyc.txt" --iters 30 -o "$T/cyc.xml" 2>"$T/cyc.err"
+n=$(grep -c "iteration [0-9]*/30" "$T/cyc.err")
+[ "$n" = 0 ] && grep -q "^gpmgm fit: 40 x 4 rows" "$T/cyc.err" && ok || bad "matrix fit printed $n iteration lines: $(head -c 300 "$T/cyc.err")"
