@@ -463,13 +463,9 @@ static int put_skeleton(gpm_str_t *o, const gpm_skeleton_t *s)
     return gpm_str_puts(o, "  </skeleton>\n");
 }
 
-int gpm_model_write(const gpm_model_t *m, gpm_str_t *o)
+/* <fit>: the objective, iterations and seed, and the command line and tool version when kept. */
+static int put_fit_record(gpm_str_t *o, const gpm_model_t *m)
 {
-    PUT(gpm_model_check(m));
-    PUT(gpm_str_puts(o, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"));
-    PUT(gpm_str_printf(o, "<%s version=\"%d\" stage=\"%s\">\n", GPM_MODEL_FORMAT, GPM_MODEL_VERSION,
-                       stage_names[m->stage]));
-
     const gpm_fit_record_t *F = &m->fit;
     int has_cmd = F->command && *F->command, has_ver = F->tool_version != NULL;
     PUT(gpm_str_puts(o, "  <fit"));
@@ -493,9 +489,12 @@ int gpm_model_write(const gpm_model_t *m, gpm_str_t *o)
         }
         PUT(gpm_str_puts(o, "  </fit>\n"));
     }
+    return 0;
+}
 
-    if (m->skel) PUT(put_skeleton(o, m->skel));
-
+/* <layout>: which feature dims the model keeps, their means and the frame time (none for a bare matrix fit). */
+static int put_layout(gpm_str_t *o, const gpm_model_t *m)
+{
     const gpm_layout_t *L = &m->layout;
     if (L->nfull > 0) {
         PUT(gpm_str_puts(o, "  <layout"));
@@ -507,7 +506,12 @@ int gpm_model_write(const gpm_model_t *m, gpm_str_t *o)
         PUT(put_vec(o, 2, "mean", L->mean, L->nfull, "layout mean"));
         PUT(gpm_str_puts(o, "  </layout>\n"));
     }
+    return 0;
+}
 
+/* <sequences>: each training sequence's action, source file, frames and start on the floor. */
+static int put_sequences(gpm_str_t *o, const gpm_model_t *m)
+{
     PUT(gpm_str_printf(o, "  <sequences count=\"%d\"", m->nseq));
     PUT(gpm_str_puts(o, m->nseq ? ">\n" : "/>\n"));
     for (int s = 0; s < m->nseq; s++) {
@@ -533,15 +537,12 @@ int gpm_model_write(const gpm_model_t *m, gpm_str_t *o)
         PUT(gpm_str_puts(o, "/>\n"));
     }
     if (m->nseq) PUT(gpm_str_puts(o, "  </sequences>\n"));
+    return 0;
+}
 
-    PUT(put_hyper(o, 1, &m->Y, &m->X, m->W, m->D, m->theta, m->thetad, m->lambda, m->Y.rows || m->Y.cols, ""));
-    if (m->approx != GPM_APPROX_DENSE) {
-        PUT(gpm_str_printf(o, "  <sparse approx=\"%s\">\n", gpm_approx_name(m->approx)));
-        PUT(put_mat(o, 2, "U", &m->U, "sparse.U"));
-        PUT(put_mat(o, 2, "Ud", &m->Ud, "sparse.Ud"));
-        PUT(gpm_str_puts(o, "  </sparse>\n"));
-    }
-
+/* <endpoints> and <constraints>: the transition pairs found, and the pairs the constrained refit pulls together. */
+static int put_pairs(gpm_str_t *o, const gpm_model_t *m)
+{
     if (m->stage >= GPM_STAGE_ENDPOINTS) {
         PUT(gpm_str_printf(o, "  <endpoints count=\"%d\"%s", m->nendpoints, m->nendpoints ? ">\n" : "/>\n"));
         for (int e = 0; e < m->nendpoints; e++) {
@@ -566,6 +567,12 @@ int gpm_model_write(const gpm_model_t *m, gpm_str_t *o)
         }
         if (m->nconstraints) PUT(gpm_str_puts(o, "  </constraints>\n"));
     }
+    return 0;
+}
+
+/* <candidates> and <paths>: the interpolated transitions and the graph's kept paths. */
+static int put_transitions(gpm_str_t *o, const gpm_model_t *m)
+{
     if (m->stage >= GPM_STAGE_INTERPOLATED) {
         PUT(gpm_str_printf(o, "  <candidates count=\"%d\"%s", m->ncandidates, m->ncandidates ? ">\n" : "/>\n"));
         for (int c = 0; c < m->ncandidates; c++) {
@@ -599,6 +606,31 @@ int gpm_model_write(const gpm_model_t *m, gpm_str_t *o)
         }
         if (m->npaths) PUT(gpm_str_puts(o, "  </paths>\n"));
     }
+    return 0;
+}
+
+int gpm_model_write(const gpm_model_t *m, gpm_str_t *o)
+{
+    PUT(gpm_model_check(m));
+    PUT(gpm_str_puts(o, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"));
+    PUT(gpm_str_printf(o, "<%s version=\"%d\" stage=\"%s\">\n", GPM_MODEL_FORMAT, GPM_MODEL_VERSION,
+                       stage_names[m->stage]));
+
+    PUT(put_fit_record(o, m));
+    if (m->skel) PUT(put_skeleton(o, m->skel));
+
+    PUT(put_layout(o, m));
+    PUT(put_sequences(o, m));
+    PUT(put_hyper(o, 1, &m->Y, &m->X, m->W, m->D, m->theta, m->thetad, m->lambda, m->Y.rows || m->Y.cols, ""));
+    if (m->approx != GPM_APPROX_DENSE) {
+        PUT(gpm_str_printf(o, "  <sparse approx=\"%s\">\n", gpm_approx_name(m->approx)));
+        PUT(put_mat(o, 2, "U", &m->U, "sparse.U"));
+        PUT(put_mat(o, 2, "Ud", &m->Ud, "sparse.Ud"));
+        PUT(gpm_str_puts(o, "  </sparse>\n"));
+    }
+
+    PUT(put_pairs(o, m));
+    PUT(put_transitions(o, m));
     if (m->stage >= GPM_STAGE_REFIT) {
         const gpm_model_refit_t *R = &m->refit;
         PUT(gpm_str_printf(o, "  <refit base=\"%d\">\n", R->nbase));
