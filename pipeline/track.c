@@ -35,6 +35,9 @@ void gpm_track_opts_init(gpm_track_opts_t *o)
     o->v = 1.0;
     o->lik_spacings = 2.0;
     o->diffusion = 4.0;
+    o->diffusion_auto = 0;
+    o->diffusion_lo = 1.0;
+    o->diffusion_hi = 4.0;
     o->lik_sigma = 20.0;
     o->window = 0.5;
     o->diagnose = 1;
@@ -59,6 +62,10 @@ int gpm_track_opts_check(const gpm_track_opts_t *o)
         return gpm_error(GPM_EUSAGE, "likelihood: v, its latent scale and its sigma must be positive and finite");
     if (!(o->diffusion >= 0) || !isfinite(o->diffusion))
         return gpm_error(GPM_EUSAGE, "diffusion: expected spacings >= 0, found %g", o->diffusion);
+    if (o->diffusion_auto && !(o->diffusion_lo > 0 && o->diffusion_hi >= o->diffusion_lo && isfinite(o->diffusion_hi) &&
+                               o->diffusion_hi <= o->diffusion_lo * 128))
+        return gpm_error(GPM_EUSAGE, "diffusion range: expected 0 < LO <= HI <= 128 LO, found %g,%g", o->diffusion_lo,
+                         o->diffusion_hi);
     if (!(o->window >= 0) || !isfinite(o->window)) return gpm_error(GPM_EUSAGE, "window: expected seconds >= 0, found %g", o->window);
     return 0;
 }
@@ -73,7 +80,9 @@ struct gpm_tracker {
     gpm_layout_t layout;
     gpm_feature_ws_t fws;
     double unit_mm;
-    double noise_d;      /* 1 / beta_D */
+    double noise_d;      /* 1 / beta_D, plus the fixed diffusion's variance */
+    int nlev;            /* levels of the proposal's extra noise: 1 fixed, more adaptive */
+    double lev[GPM_PARTICLE_MAXLEV], lev_k[GPM_PARTICLE_MAXLEV]; /* their variances; in spacings */
     gpm_mat_t Xtr;       /* training latent points (the prior's set) */
     double *Xr;          /* the same, row-major */
     int *row_act;        /* action per Xtr row, -1 a refit transition point */
@@ -86,7 +95,7 @@ struct gpm_tracker {
     gpm_prior_ws_t *ws; /* the public API's workspace: no prediction allocates */
     /* per-frame buffers, sized once; particles row-major, as the batch calls take them */
     double *X, *Xn, *Y;  /* particles, propagated copy (n x q), their poses (n x D, direct) */
-    double *w, *var, *feat, *fbuf, *pos, *pose, *gpwork;
+    double *w, *var, *d2, *feat, *fbuf, *pos, *pose, *gpwork;
     unsigned char *mk;
     int *idx;
 };
@@ -127,6 +136,7 @@ void gpm_tracker_destroy(gpm_tracker_t *t)
     free(t->Y);
     free(t->w);
     free(t->var);
+    free(t->d2);
     free(t->feat);
     free(t->fbuf);
     free(t->gpwork);
@@ -280,6 +290,7 @@ int gpm_tracker_init(const gpm_model_t *m, const gpm_track_opts_t *o, gpm_tracke
     int nw = n > N ? n : N;
     t->w = gpm_malloc((size_t)nw, sizeof *t->w);
     t->var = gpm_malloc((size_t)n, sizeof *t->var);
+    t->d2 = gpm_malloc((size_t)n, sizeof *t->d2);
     t->idx = gpm_malloc((size_t)n, sizeof *t->idx);
     t->feat = gpm_malloc((size_t)t->F, sizeof *t->feat);
     t->fbuf = gpm_malloc((size_t)t->F, sizeof *t->fbuf);
@@ -287,7 +298,7 @@ int gpm_tracker_init(const gpm_model_t *m, const gpm_track_opts_t *o, gpm_tracke
     t->gpwork = gpm_malloc((size_t)N, sizeof *t->gpwork);
     t->pos = gpm_malloc((size_t)t->P * (size_t)t->tdim, sizeof *t->pos);
     t->pose = gpm_malloc((size_t)t->D, sizeof *t->pose);
-    if (!t->w || !t->var || !t->idx || !t->feat || !t->fbuf || !t->mk || !t->gpwork || !t->pos || !t->pose)
+    if (!t->w || !t->var || !t->d2 || !t->idx || !t->feat || !t->fbuf || !t->mk || !t->gpwork || !t->pos || !t->pose)
         goto nomem;
     step = "training features";
     for (int i = 0; i < N; i++) {
@@ -299,7 +310,22 @@ int gpm_tracker_init(const gpm_model_t *m, const gpm_track_opts_t *o, gpm_tracke
     /* the latent scale of the filter (1 for a model without two distinct points) */
     if (gpm_median_nn_distance(&t->Xtr, &t->spacing) < 0) goto nomem;
     if (!(t->spacing > 0)) t->spacing = 1.0;
-    t->noise_d += o->diffusion * o->diffusion * t->spacing * t->spacing;
+    t->nlev = 1;
+    if (!o->diffusion_auto) {
+        t->noise_d += o->diffusion * o->diffusion * t->spacing * t->spacing;
+        t->lev_k[0] = o->diffusion;
+    } else {
+        /* a geometric ladder, steps of at most a factor 2: a move the data ask for lies within a
+         * factor sqrt(2) of a level */
+        double r = o->diffusion_hi / o->diffusion_lo;
+        t->nlev = 1 + (int)ceil(log2(r) - 1e-9);
+        if (t->nlev > GPM_PARTICLE_MAXLEV) t->nlev = GPM_PARTICLE_MAXLEV;
+        for (int l = 0; l < t->nlev; l++) {
+            double k = t->nlev > 1 ? o->diffusion_lo * pow(r, (double)l / (t->nlev - 1)) : o->diffusion_lo;
+            t->lev_k[l] = k;
+            t->lev[l] = k * k * t->spacing * t->spacing;
+        }
+    }
     if (o->likelihood == GPM_TRACK_REGRESS) {
         step = "feature regression f_FO^-1";
         if ((rc = gpm_gp_init_inverse(&t->ffo, &t->Ftr, &t->Xtr, 0)) < 0) goto fail;
@@ -411,6 +437,8 @@ void gpm_track_result_destroy(gpm_track_result_t *r)
     gpm_mat_destroy(&r->joints);
     free(r->err);
     free(r->ess);
+    free(r->diff);
+    free(r->loglik);
     free(r->act);
     free(r->share);
     memset(r, 0, sizeof *r);
@@ -488,7 +516,8 @@ static int log_weights(gpm_tracker_t *t, int n, const double *X, const double *o
 }
 
 /* The first frame: the training points weighted by the likelihood, n of them drawn. */
-static int init_particles(gpm_tracker_t *t, const double *obs, const unsigned char *mask, gpm_rng_t *rng)
+static int init_particles(gpm_tracker_t *t, const double *obs, const unsigned char *mask, gpm_rng_t *rng,
+                          double *loglik)
 {
     int N = t->Xtr.rows, n = t->o.particles, rc;
     double *lw = t->w;
@@ -508,6 +537,7 @@ static int init_particles(gpm_tracker_t *t, const double *obs, const unsigned ch
             lw[i] = -t->o.v * feature_residual(t, t->feat, obs, mask) / s2;
         }
     }
+    *loglik = gpm_particle_log_mean_exp(lw, N);
     if ((rc = gpm_particle_normalise(lw, N, NULL)) < 0) return rc;
     gpm_particle_systematic(lw, N, n, gpm_rng_uniform(rng), t->idx);
     for (int k = 0; k < n; k++)
@@ -532,39 +562,56 @@ int gpm_track_run(gpm_tracker_t *t, const gpm_mat_t *obs, const unsigned char *m
         return rc;
     res->err = gpm_calloc((size_t)T + 1, sizeof *res->err);
     res->ess = gpm_calloc((size_t)T + 1, sizeof *res->ess);
+    res->diff = gpm_calloc((size_t)T + 1, sizeof *res->diff);
+    res->loglik = gpm_calloc((size_t)T + 1, sizeof *res->loglik);
     res->act = gpm_calloc((size_t)T + 1, sizeof *res->act);
     res->share = gpm_calloc((size_t)T * (size_t)(t->nact + 1) + 1, sizeof *res->share);
-    if (!res->err || !res->ess || !res->act || !res->share) return GPM_ENOMEM;
+    if (!res->err || !res->ess || !res->diff || !res->loglik || !res->act || !res->share) return GPM_ENOMEM;
     double *ob = gpm_malloc((size_t)t->F, sizeof *ob);
     if (!ob) return GPM_ENOMEM;
+    int L = t->nlev;
+    double alpha[GPM_PARTICLE_MAXLEV];
+    for (int l = 0; l < L; l++) alpha[l] = 1.0 / L;
     for (int f = 0; f < T; f++) {
         for (int k = 0; k < t->F; k++) ob[k] = GPM_AT(obs, f, k);
         for (int j = 0; j < t->P; j++) t->mk[j] = mask ? mask[(size_t)f * (size_t)t->P + (size_t)j] : 1;
         double xm[16];
         if (f == 0) {
             /* drawn from the training points by the likelihood already: equal weights */
-            if ((rc = init_particles(t, ob, t->mk, rng)) < 0) goto done;
+            if ((rc = init_particles(t, ob, t->mk, rng, &res->loglik[f])) < 0) goto done;
             for (int i = 0; i < n; i++) t->w[i] = 1.0 / n;
             res->ess[f] = n;
         } else {
-            /* predict: f_D mean plus its predictive noise */
+            /* predict: f_D mean plus its predictive noise, and the extra noise of the particle's
+             * level (a fixed filter draws no level: its stream is the same as before levels) */
             if ((rc = maps_step(t, n, t->X, t->Xn, t->var)) < 0) goto done;
             for (int i = 0; i < n; i++) {
-                double sd = sqrt(t->var[i] + t->noise_d);
+                int l = L > 1 ? gpm_particle_pick(alpha, L, gpm_rng_uniform(rng)) : 0;
+                t->var[i] += t->noise_d;
+                double sd = sqrt(t->var[i] + (L > 1 ? t->lev[l] : 0.0)), d2 = 0;
                 for (int k = 0; k < q; k++) {
                     size_t e = (size_t)i * (size_t)q + (size_t)k;
-                    t->X[e] = t->Xn[e] + sd * gpm_rng_normal(rng);
+                    double dx = sd * gpm_rng_normal(rng);
+                    t->X[e] = t->Xn[e] + dx;
+                    d2 += dx * dx;
                 }
+                t->d2[i] = d2;
             }
             /* the predicted mean stands in for the missing joints of the regress likelihood */
             for (int i = 0; i < n; i++) t->w[i] = 1.0 / n;
             gpm_particle_mean(t->X, n, q, t->w, xm);
             if ((rc = log_weights(t, n, t->X, ob, t->mk, xm, t->w)) < 0) goto done;
-            if ((rc = gpm_particle_normalise(t->w, n, &res->ess[f])) < 0) {
+            res->loglik[f] = gpm_particle_log_mean_exp(t->w, n);
+            if ((rc = gpm_particle_normalise(t->w, n, &res->ess[f])) < 0 ||
+                (L > 1 && (rc = gpm_particle_mixture_update(n, q, t->w, t->d2, t->var, L, t->lev, GPM_TRACK_MIN_SHARE,
+                                                            alpha)) < 0)) {
                 gpm_error_wrap(rc, "frame %d", f + 1);
                 goto done;
             }
         }
+        double k2 = 0;
+        for (int l = 0; l < L; l++) k2 += (L > 1 ? alpha[l] : 1.0) * t->lev_k[l] * t->lev_k[l];
+        res->diff[f] = sqrt(k2);
         gpm_particle_mean(t->X, n, q, t->w, xm);
         for (int k = 0; k < q; k++) GPM_AT(&res->xmean, f, k) = xm[k];
         if ((rc = maps_observe(t, 1, xm, t->pose)) < 0) goto done;

@@ -9,6 +9,15 @@
  * the particles are drawn from the model's training latent points weighted by the same
  * likelihood, each moved by N(0, (spacing/2)^2) so that no two coincide.
  *
+ * Adaptive process noise (diffusion_auto): the extra noise is a mixture of levels, spacings
+ * diffusion_lo .. diffusion_hi in steps of at most a factor 2 (1, 2, 4); each particle draws its
+ * level from the current shares, and after the frame is weighted the shares take one EM step
+ * towards the mixture that best predicted the observation (gpm_particle_mixture_update, each level
+ * kept at GPM_TRACK_MIN_SHARE at least). Where f_D explains the motion the narrow level's particles
+ * carry the weight and the filter leans on the prior; where the motion leaves f_D's flow (a change
+ * of action the flow does not carry, another tempo) the wide level's do and the shares widen
+ * within a frame or two. diffusion_lo == diffusion_hi is the fixed diffusion.
+ *
  * Observations are made from a clip of real capture (never one of the training frames):
  *  - 3d: each joint's 3-D position plus N(0, noise^2) per coordinate, each joint missing in a frame
  *        with probability `missing` (a multi-view reconstruction);
@@ -51,6 +60,10 @@ typedef enum { GPM_TRACK_3D = 0, GPM_TRACK_2D = 1 } gpm_track_features_t;
 uint64_t gpm_track_seed(unsigned long seed, const char *name);
 typedef enum { GPM_TRACK_REGRESS = 0, GPM_TRACK_DIRECT = 1 } gpm_track_lik_t;
 
+/* The least share of the adaptive proposal's every level: 5%, about 13 of 256 particles, enough
+ * that a jump is caught by some of them in the frame it happens. */
+#define GPM_TRACK_MIN_SHARE 0.05
+
 typedef struct {
     int particles;                 /* [256] */
     gpm_track_features_t features; /* [3d] */
@@ -65,6 +78,8 @@ typedef struct {
     double v;                      /* likelihood exp(-v l) [1] */
     double lik_spacings;           /* regress: latent scale of l, in median NN spacings [2] */
     double diffusion;              /* extra process noise, sd in median NN spacings [4] */
+    int diffusion_auto;            /* adapt the extra noise per frame instead (below) [0] */
+    double diffusion_lo, diffusion_hi; /* auto: the ladder's ends, spacings [1, 4] */
     double lik_sigma;              /* direct: residual scale of l, mm [20] */
     double window;                 /* seconds either side of a transition counted around it [0.5] */
     int diagnose;                  /* record the particles' nearest actions per frame [1] */
@@ -114,6 +129,11 @@ typedef struct {
     gpm_mat_t joints; /* nframes x 3*points estimated joint positions (skeleton units) */
     double *err;      /* nframes: RMS joint-position error (mm; a matrix model's units) */
     double *ess;      /* nframes: effective sample size of the weights */
+    double *loglik;   /* nframes: log of the frame's predictive likelihood, the log mean of the
+                       * predicted particles' likelihoods exp(-v l) (frame 1: of the training
+                       * points'); its sum is the filter's log evidence of the clip */
+    double *diff;     /* nframes: RMS extra noise, spacings, of the next frame's proposal (the
+                       * fixed diffusion, or sqrt(sum alpha_l K_l^2) after this frame's update) */
     int *act;         /* nframes: action of the training point nearest the estimate, -1 a
                        * transition point of the refit (diagnose only, else all -1) */
     double *share;    /* nframes x nactions, row-major: the particles' share whose nearest training

@@ -40,7 +40,7 @@ static int put_g(gpm_str_t *s, double v) { return gpm_str_printf(s, "%.6g", v ==
 int gpm_track_csv(const gpm_tracker_t *t, const gpm_track_clip_t *clips, int n, gpm_str_t *out)
 {
     int nact = gpm_tracker_nactions(t), q = n > 0 ? clips[0].res->xmean.cols : 0, rc;
-    if ((rc = gpm_str_puts(out, "clip,frame,source_frame,time_s,phase,action,err_mm,near_transition,ess,estimate_action")) < 0)
+    if ((rc = gpm_str_puts(out, "clip,frame,source_frame,time_s,phase,action,err_mm,near_transition,ess,diffusion,loglik,estimate_action")) < 0)
         return rc;
     for (int k = 0; k < q; k++)
         if ((rc = gpm_str_printf(out, ",x%d", k + 1)) < 0) return rc;
@@ -55,7 +55,7 @@ int gpm_track_csv(const gpm_tracker_t *t, const gpm_track_clip_t *clips, int n, 
                 (rc = gpm_str_printf(out, ",%d,%d,%.4f,", f + 1, fr->src, f * clips[c].frame_time)) < 0 ||
                 (rc = put_field(out, fr->phase)) < 0 || (rc = gpm_str_putc(out, ',')) < 0 ||
                 (rc = put_field(out, fr->act >= 0 ? gpm_tracker_action(t, fr->act) : NULL)) < 0 ||
-                (rc = gpm_str_printf(out, ",%.3f,%d,%.2f,", r->err[f], fr->near, r->ess[f])) < 0 ||
+                (rc = gpm_str_printf(out, ",%.3f,%d,%.2f,%.3f,%.3f,", r->err[f], fr->near, r->ess[f], r->diff[f], r->loglik[f])) < 0 ||
                 (rc = put_field(out, gpm_tracker_action(t, r->act[f]))) < 0)
                 return rc;
             for (int k = 0; k < q; k++)

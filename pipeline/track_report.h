@@ -20,12 +20,14 @@ typedef struct {
 } gpm_track_clip_t;
 
 /* The per-frame CSV of every clip, one header line:
- *   clip,frame,source_frame,time_s,phase,action,err_mm,near_transition,ess,estimate_action,
- *   x1..xq,share_<action>...
+ *   clip,frame,source_frame,time_s,phase,action,err_mm,near_transition,ess,diffusion,loglik,
+ *   estimate_action,x1..xq,share_<action>...
  * frame 1-based at the model's rate; source_frame in the trial's numbering; phase and action
- * empty when not annotated; estimate_action the action of the training point nearest the
- * estimate ("path" for a transition point of the refit); share_A the weight of the particles
- * nearest a training point of action A. */
+ * empty when not annotated; diffusion the extra noise of the next frame's proposal, spacings
+ * (gpm_track_result_t.diff); loglik the log of the frame's predictive likelihood (.loglik);
+ * estimate_action the action of the training point nearest the estimate ("path" for a
+ * transition point of the refit); share_A the weight of the particles nearest a training point
+ * of action A. */
 int gpm_track_csv(const gpm_tracker_t *t, const gpm_track_clip_t *clips, int n, gpm_str_t *out) GPM_RESULT_USED;
 
 /* An SVG with one panel per clip: the error curve over time, the windows around the transitions

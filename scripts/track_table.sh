@@ -6,7 +6,9 @@
 #
 #   sh scripts/track_table.sh [GPMGM] [OUTDIR]      (MOCAP_DIR as for the tests; SEEDS="1 2 3";
 #                                                    TRACK_FLAGS: more `gpmgm track` options, e.g.
-#                                                    "--diffusion 0" for the paper's filter)
+#                                                    "--diffusion 0" for the paper's filter;
+#                                                    MODELS: the models' folder [OUTDIR], so runs
+#                                                    with other TRACK_FLAGS reuse one build)
 #
 # cmu16: train walk 16_15 and the idle and jump phases (take-off to landing) of 16_01, 16_02,
 #        16_05, 16_07, 16_10; test the whole trials 16_06 and 16_09.
@@ -15,13 +17,15 @@
 # The training clips are cut from annotations.tsv; no test frame is a training frame (gpmgm track
 # refuses one). Each cell is the RMS over every frame of the set's test clips, pooled over SEEDS
 # (each seed a new draw of the observation noise and of the filter). Models, per-frame CSVs and
-# SVG error curves stay in OUTDIR (default track-out/); models are rebuilt only when missing.
+# SVG error curves stay in OUTDIR (default track-out/); models (in MODELS, default OUTDIR) are
+# built only when missing.
 set -eu
 G=${1:-build/gpmgm}
 OUT=${2:-track-out}
 M=${MOCAP_DIR:-../shared/mocap}
 SEEDS=${SEEDS:-1 2 3}
 TRACK_FLAGS=${TRACK_FLAGS:-}
+MODELS=${MODELS:-$OUT}
 FEATURES=${FEATURES:-3d 2d}
 LIKELIHOODS=${LIKELIHOODS:-direct regress}
 METHODS="gpdm tgpdm-mg gpmgm"
@@ -30,7 +34,7 @@ if [ ! -f "$A" ] || [ ! -d "$M/cmu/16" ] || [ ! -d "$M/cmu/09" ]; then
     echo "track_table: SKIPPED: MOCAP_DIR=$M lacks annotations.tsv or cmu/16, cmu/09" >&2
     exit 0
 fi
-mkdir -p "$OUT"
+mkdir -p "$OUT" "$MODELS"
 M=$(cd "$M" && pwd)
 
 # training sets, cut from the annotations
@@ -53,9 +57,9 @@ tests_of() {
 
 for set in cmu16 cmu09; do
     for me in $METHODS; do
-        [ -f "$OUT/$set-$me.xml" ] && continue
+        [ -f "$MODELS/$set-$me.xml" ] && continue
         echo "track_table: building $set $me" >&2
-        "$G" build -q --actions "$OUT/$set.actions" --method "$me" --no-provenance -o "$OUT/$set-$me.xml"
+        "$G" build -q --actions "$OUT/$set.actions" --method "$me" --no-provenance -o "$MODELS/$set-$me.xml"
     done
 done
 
@@ -67,7 +71,7 @@ for feat in $FEATURES; do
                 for seed in $SEEDS; do
                     tag=$set-$me-$feat-$lik-s$seed
                     # shellcheck disable=SC2046
-                    "$G" track -q "$OUT/$set-$me.xml" --test $(tests_of $set) --annotations "$A" --features "$feat" $TRACK_FLAGS \
+                    "$G" track -q "$MODELS/$set-$me.xml" --test $(tests_of $set) --annotations "$A" --features "$feat" $TRACK_FLAGS \
                         --likelihood "$lik" --seed "$seed" -o "$OUT/$tag.csv" --svg "$OUT/$tag.svg" \
                         --title "$set, $me, $feat features, $lik likelihood, seed $seed" >"$OUT/$tag.txt"
                 done

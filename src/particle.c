@@ -64,6 +64,16 @@ int gpm_particle_normalise(double *w, int n, double *ess)
     return 0;
 }
 
+double gpm_particle_log_mean_exp(const double *lw, int n)
+{
+    double mx = -INFINITY, s = 0.0;
+    for (int i = 0; i < n; i++)
+        if (lw[i] > mx) mx = lw[i];
+    if (!isfinite(mx)) return mx;
+    for (int i = 0; i < n; i++) s += exp(lw[i] - mx);
+    return mx + log(s / n);
+}
+
 void gpm_particle_systematic(const double *w, int n, int m, double u, int *idx)
 {
     double c = w[0];
@@ -84,4 +94,44 @@ void gpm_particle_mean(const double *X, int n, int q, const double *w, double *m
     for (int c = 0; c < q; c++) mean[c] = 0.0;
     for (int i = 0; i < n; i++)
         for (int c = 0; c < q; c++) mean[c] += w[i] * X[(size_t)i * (size_t)q + (size_t)c];
+}
+
+int gpm_particle_pick(const double *alpha, int L, double u)
+{
+    double c = 0.0;
+    for (int l = 0; l < L - 1; l++)
+        if (u < (c += alpha[l])) return l;
+    return L - 1;
+}
+
+int gpm_particle_mixture_update(int n, int q, const double *w, const double *d2, const double *base, int L,
+                                const double *lev, double min_share, double *alpha)
+{
+    if (n < 1 || q < 1 || L < 1 || L > GPM_PARTICLE_MAXLEV || !(min_share >= 0) || min_share * L >= 1)
+        return gpm_error(GPM_EUSAGE, "particles: mixture of %d levels over %d particles in %d dims, floor %g", L, n, q, min_share);
+    double acc[GPM_PARTICLE_MAXLEV] = {0}, lp[GPM_PARTICLE_MAXLEV];
+    for (int i = 0; i < n; i++) {
+        if (w[i] == 0.0) continue;
+        /* the posterior of each level given the particle's move, by log-sum-exp: a move of many
+         * spacings is one the narrow levels give a density that underflows */
+        double mx = -INFINITY;
+        for (int l = 0; l < L; l++) {
+            double s2 = base[i] + lev[l];
+            if (!(s2 > 0) || !(alpha[l] > 0)) {
+                lp[l] = -INFINITY;
+                continue;
+            }
+            lp[l] = log(alpha[l]) - 0.5 * q * log(s2) - 0.5 * d2[i] / s2;
+            if (lp[l] > mx) mx = lp[l];
+        }
+        if (!isfinite(mx)) return gpm_error(GPM_ENUM, "particles: particle %d has no level that could have moved it", i + 1);
+        double s = 0.0;
+        for (int l = 0; l < L; l++) s += (lp[l] = exp(lp[l] - mx));
+        for (int l = 0; l < L; l++) acc[l] += w[i] * lp[l] / s;
+    }
+    double tot = 0.0;
+    for (int l = 0; l < L; l++) tot += acc[l];
+    if (!(tot > 0)) return gpm_error(GPM_ENUM, "particles: the weights sum to %g", tot);
+    for (int l = 0; l < L; l++) alpha[l] = min_share + (1.0 - L * min_share) * acc[l] / tot;
+    return 0;
 }

@@ -13,6 +13,11 @@
  * GPM_EUSAGE for n < 1, GPM_ENUM when a log weight is NaN or +inf or all are -inf. */
 int gpm_particle_normalise(double *w, int n, double *ess) GPM_RESULT_USED;
 
+/* log((1/n) sum_i exp(lw_i)) without overflow or underflow: with lw the log-likelihoods of
+ * particles drawn from the prediction, the log of the frame's predictive likelihood
+ * p(y_t | y_1..t-1) up to the likelihood's constant. -inf when every lw is -inf. */
+double gpm_particle_log_mean_exp(const double *lw, int n);
+
 /* Systematic resampling (Kitagawa 1996): m draws from n weighted particles: idx[k] = the particle
  * whose interval of the cumulative weights holds (k + u) / m, for k = 0..m-1, with weights w
  * summing to 1 and u in [0, 1) (one uniform draw per step). A particle of weight w_i is drawn
@@ -21,6 +26,27 @@ void gpm_particle_systematic(const double *w, int n, int m, double u, int *idx);
 
 /* Weighted mean of the n particles X (n x q, row-major) into mean (q values). */
 void gpm_particle_mean(const double *X, int n, int q, const double *w, double *mean);
+
+/* The proposal of an adaptive filter as a mixture of L Gaussian random walks about each particle's
+ * prediction, level l adding variance lev[l] to the particle's own base[i] (f_D's predictive
+ * variance and noise). */
+#define GPM_PARTICLE_MAXLEV 8
+
+/* The level whose interval of the cumulative shares alpha (L values summing to 1) holds u in
+ * [0, 1): one uniform draw picks a particle's level. */
+int gpm_particle_pick(const double *alpha, int L, double u);
+
+/* One EM step on the mixture's shares alpha (L values, updated in place) from a weighted frame:
+ * alpha_l <- sum_i w_i r_il, r_il the posterior probability that level l made particle i's move
+ * (d2[i] its squared length in q dims) under the current shares (the Rao-Blackwellised D-kernel
+ * update of population Monte Carlo, Douc, Guillin, Marin & Robert 2007): the shares move towards
+ * the mixture that best predicts the frame's observation. w: normalised weights. Each share is
+ * then kept at least min_share (alpha_l = min_share + (1 - L min_share) * EM share), so no level dies out
+ * and a level the data ask for again can win back its particles within a frame. Returns 0,
+ * GPM_EUSAGE (sizes, min_share * L >= 1), GPM_ENUM (a particle no level could have moved, zero
+ * weights). */
+int gpm_particle_mixture_update(int n, int q, const double *w, const double *d2, const double *base, int L,
+                                const double *lev, double min_share, double *alpha) GPM_RESULT_USED;
 
 /* Median of v[0..n-1] (reordered); NAN for n = 0. */
 double gpm_median(double *v, int n);

@@ -68,6 +68,49 @@ static void test_systematic(void **st)
     assert_true(fabs(m[0] - 0.5) < 1e-15 && fabs(m[1] - 15) < 1e-15);
 }
 
+/* The adaptive proposal's arithmetic: levels picked by their shares, and the EM step moving the
+ * shares to the level that made the weighted particles' moves. */
+static void test_mixture(void **st)
+{
+    (void)st;
+    const double a3[3] = {0.2, 0.5, 0.3};
+    assert_int_equal(gpm_particle_pick(a3, 3, 0.0), 0);
+    assert_int_equal(gpm_particle_pick(a3, 3, 0.19), 0);
+    assert_int_equal(gpm_particle_pick(a3, 3, 0.2), 1);
+    assert_int_equal(gpm_particle_pick(a3, 3, 0.69), 1);
+    assert_int_equal(gpm_particle_pick(a3, 3, 0.71), 2);
+    assert_int_equal(gpm_particle_pick(a3, 3, 0.999999), 2);
+    /* 8 particles in 2 dims, base variance 0.01, levels adding 0.01 and 1: the first four moved
+     * about the narrow level's sd (0.14), the last four about the wide one's (1) */
+    enum { N = 8 };
+    double d2[N], base[N], w[N], lev[2] = {0.01, 1.0};
+    for (int i = 0; i < N; i++) {
+        base[i] = 0.01;
+        d2[i] = i < 4 ? 2 * 0.02 : 2 * 1.01;
+    }
+    /* the weight on the narrow movers: the shares go (almost all) to the narrow level */
+    for (int i = 0; i < N; i++) w[i] = i < 4 ? 0.25 : 0.0;
+    double al[2] = {0.5, 0.5};
+    assert_int_equal(gpm_particle_mixture_update(N, 2, w, d2, base, 2, lev, 0.05, al), 0);
+    assert_true(fabs(al[0] + al[1] - 1) < 1e-12);
+    assert_true(al[0] > 0.9 && al[1] >= 0.05 - 1e-12);
+    /* on the wide movers: to the wide level, and a share at its floor stays there */
+    for (int i = 0; i < N; i++) w[i] = i < 4 ? 0.0 : 0.25;
+    double aw[2] = {0.95, 0.05};
+    assert_int_equal(gpm_particle_mixture_update(N, 2, w, d2, base, 2, lev, 0.05, aw), 0);
+    assert_true(aw[1] > 0.9 && aw[0] >= 0.05 - 1e-12);
+    /* a move of 100 sd of the narrow level: its density underflows, the update does not */
+    double far = 2e4, one = 1.0, b1 = 0.01, ab[2] = {0.5, 0.5};
+    assert_int_equal(gpm_particle_mixture_update(1, 2, &one, &far, &b1, 2, lev, 0.0, ab), 0);
+    assert_true(ab[1] == 1.0 && ab[0] == 0.0);
+    /* even weight on both kinds of move: the shares stay near even */
+    for (int i = 0; i < N; i++) w[i] = 1.0 / N;
+    double ae[2] = {0.5, 0.5};
+    assert_int_equal(gpm_particle_mixture_update(N, 2, w, d2, base, 2, lev, 0.05, ae), 0);
+    assert_true(fabs(ae[0] - 0.5) < 0.05);
+    assert_int_equal(gpm_particle_mixture_update(N, 2, w, d2, base, 2, lev, 0.5, ae), GPM_EUSAGE);
+}
+
 static void test_rng(void **st)
 {
     (void)st;
@@ -208,6 +251,106 @@ static void test_cycle_tracks(void **st)
         /* extra process noise loosens the prior: the particles reach the shuffled phases */
         assert_true(sd < 0.75 * s);
     }
+}
+
+/* Two cycles of PERIOD frames in one model: A round the unit circle at the origin, B round one
+ * 4 units (about 10 latent spacings) away, with poses 6 units apart. */
+static gpm_model_t *two_cycle_model(void)
+{
+    gpm_model_t *m = gpm_model_init();
+    int n1 = PERIOD * CYCLES, N = 2 * n1;
+    assert_int_equal(gpm_mat_init(&m->X, N, 2), 0);
+    assert_int_equal(gpm_mat_init(&m->Y, N, 3), 0);
+    m->D = 3;
+    m->W = calloc(3, sizeof(double));
+    m->seq = calloc(2, sizeof *m->seq);
+    assert_non_null(m->W);
+    assert_non_null(m->seq);
+    for (int d = 0; d < 3; d++) m->W[d] = 1;
+    m->nseq = 2;
+    for (int s = 0; s < 2; s++) {
+        m->seq[s].action = gpm_strdup(s ? "b" : "a");
+        m->seq[s].start = s * n1;
+        m->seq[s].nframes = n1;
+        for (int t = 0; t < n1; t++) {
+            double p = 2 * PI * t / PERIOD;
+            GPM_AT(&m->X, s * n1 + t, 0) = cos(p) + 4 * s;
+            GPM_AT(&m->X, s * n1 + t, 1) = sin(p);
+            GPM_AT(&m->Y, s * n1 + t, 0) = 2 * cos(p) + 6 * s;
+            GPM_AT(&m->Y, s * n1 + t, 1) = 2 * sin(p);
+            GPM_AT(&m->Y, s * n1 + t, 2) = cos(2 * p);
+        }
+    }
+    m->theta[0] = 1, m->theta[1] = 1, m->theta[2] = 1e4;
+    m->thetad[0] = 0.01, m->thetad[1] = 1, m->thetad[2] = 1, m->thetad[3] = 1e4;
+    m->lambda = 1;
+    assert_int_equal(gpm_model_check(m), 0);
+    return m;
+}
+
+/* Track 48 frames, the first 24 on cycle A and (jump) the last 24 on cycle B from the same phase,
+ * else all 48 on A, with noise 0.1 per dim; diffusion < 0: auto over 1..4 spacings. RMS error over
+ * the frames from the 24th on (the jump and after); *diff_end: the proposal's RMS diffusion at the
+ * last frame. */
+static double track_two(int jump, double diffusion, double *diff_end)
+{
+    const int T = 48;
+    gpm_model_t *m = two_cycle_model();
+    gpm_track_opts_t o;
+    gpm_track_opts_init(&o);
+    o.noise_mm = 0.1;
+    o.missing = 0;
+    o.lik_sigma = 0.1;
+    o.v = 0.5;
+    o.particles = 128;
+    o.diffusion_auto = diffusion < 0;
+    o.diffusion = diffusion < 0 ? 0 : diffusion;
+    gpm_tracker_t *t = NULL;
+    assert_int_equal(gpm_tracker_init(m, &o, &t), 0);
+    gpm_mat_t rows = GPM_MAT_INIT, truth = GPM_MAT_INIT, obs = GPM_MAT_INIT;
+    assert_int_equal(gpm_mat_init(&rows, T, 3), 0);
+    for (int f = 0; f < T; f++) {
+        double p = 2 * PI * (f + 0.3) / PERIOD;
+        GPM_AT(&rows, f, 0) = 2 * cos(p) + (jump && f >= T / 2 ? 6 : 0);
+        GPM_AT(&rows, f, 1) = 2 * sin(p);
+        GPM_AT(&rows, f, 2) = cos(2 * p);
+    }
+    gpm_rng_t rng;
+    gpm_rng_seed(&rng, gpm_track_seed(3, "two"));
+    assert_int_equal(gpm_track_truth_rows(t, &rows, &truth), 0);
+    unsigned char *mask = NULL;
+    assert_int_equal(gpm_track_observe(t, &truth, &rng, &obs, &mask), 0);
+    gpm_track_result_t res;
+    assert_int_equal(gpm_track_run(t, &obs, mask, &truth, &rng, &res), 0);
+    double se = 0;
+    for (int f = T / 2 - 1; f < T; f++) se += res.err[f] * res.err[f];
+    if (diff_end) *diff_end = res.diff[T - 1];
+    gpm_track_result_destroy(&res);
+    free(mask);
+    gpm_mat_destroy(&rows);
+    gpm_mat_destroy(&truth);
+    gpm_mat_destroy(&obs);
+    gpm_tracker_destroy(t);
+    gpm_model_destroy(&m);
+    return sqrt(se / (T - T / 2 + 1));
+}
+
+static void test_auto_diffusion(void **st)
+{
+    (void)st;
+    double dj_a, ds_a;
+    double jump_a = track_two(1, -1, &dj_a), jump_1 = track_two(1, 1, NULL), jump_4 = track_two(1, 4, NULL);
+    double smooth_a = track_two(0, -1, &ds_a), smooth_1 = track_two(0, 1, NULL), smooth_4 = track_two(0, 4, NULL);
+    printf("    two cycles, RMS error from the 24th frame on: jump A -> B: auto %.4f, --diffusion 1 %.4f, 4 %.4f; "
+           "smooth A: auto %.4f, 1 %.4f, 4 %.4f; auto's diffusion at the end %.2f (smooth) %.2f (jump)\n",
+           jump_a, jump_1, jump_4, smooth_a, smooth_1, smooth_4, ds_a, dj_a);
+    /* a jump of 10 spacings: the small fixed diffusion takes frames to get there, auto's wide
+     * level catches it */
+    assert_true(jump_a < 0.7 * jump_1);
+    /* a smooth cycle: auto leans on the prior, no worse than the small fixed diffusion and
+     * better than the wide one */
+    assert_true(smooth_a < 1.15 * smooth_1);
+    assert_true(smooth_a < smooth_4);
 }
 
 static void test_cycle_seeded(void **st)
@@ -492,7 +635,7 @@ int main(void)
         cmocka_unit_test(test_normalise),     cmocka_unit_test(test_systematic),   cmocka_unit_test(test_rng),
         cmocka_unit_test(test_cycle_tracks),  cmocka_unit_test(test_cycle_seeded), cmocka_unit_test(test_pose_positions),
         cmocka_unit_test(test_camera),        cmocka_unit_test(test_walk_tracks),  cmocka_unit_test(test_annotations),
-        cmocka_unit_test(test_changes),
+        cmocka_unit_test(test_changes),       cmocka_unit_test(test_mixture),      cmocka_unit_test(test_auto_diffusion),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

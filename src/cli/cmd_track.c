@@ -22,6 +22,9 @@ static void usage(FILE *fp)
     gpm_mocap_opts_t md;
     gpm_track_opts_init(&d);
     gpm_mocap_opts_init(&md);
+    char dflt[32];
+    if (d.diffusion_auto) snprintf(dflt, sizeof dflt, "auto");
+    else snprintf(dflt, sizeof dflt, "%g", d.diffusion);
     fprintf(fp,
             "Usage: gpmgm track MODEL --test CLIP [CLIP...] [--annotations FILE] [options]\n\n"
             "Track each test clip (PATH[:FIRST-LAST], never a training frame of MODEL) with a particle\n"
@@ -51,15 +54,20 @@ static void usage(FILE *fp)
             "      --v V               likelihood exp(-v l) [%g]\n"
             "      --lik-spacings K    regress: l's latent scale, in median NN spacings [%g]\n"
             "      --lik-sigma MM      direct: l's residual scale, mm [%g]\n"
-            "      --diffusion K       extra process noise beyond f_D's own, sd in median latent\n"
-            "                          NN spacings (0: f_D's predictive noise only, the paper's) [%g]\n"
+            "      --diffusion K|auto  extra process noise beyond f_D's own, sd in median latent\n"
+            "                          NN spacings (0: f_D's predictive noise only, the paper's) [%s]\n"
+            "                          auto: a mixture of levels from LO to HI (--diffusion-range),\n"
+            "                          its shares updated every frame towards the levels whose\n"
+            "                          particles explain the observation (EM, each kept >= %g)\n"
+            "      --diffusion-range LO,HI\n"
+            "                          auto: the narrowest and widest level, spacings [%g,%g]\n"
             "      --window S          seconds either side of a transition counted around it [%g]\n"
             "      --svg FILE          also write the error curves with the transitions marked\n"
             "      --title T           heading of the SVG [the model file]\n"
             "  -o, --output FILE       the per-frame CSV (atomically)\n",
             d.features == GPM_TRACK_2D ? "2d" : "3d", d.likelihood == GPM_TRACK_DIRECT ? "direct" : "regress",
             d.particles, d.noise_mm, d.missing, d.pixel_noise, d.cam_distance, d.cam_azimuth, d.cam_height, d.focal,
-            d.v, d.lik_spacings, d.lik_sigma, d.diffusion, d.window);
+            d.v, d.lik_spacings, d.lik_sigma, dflt, GPM_TRACK_MIN_SHARE, d.diffusion_lo, d.diffusion_hi, d.window);
     gpm_mocap_opts_help(fp, &md);
     fputs("  -v, --verbose / -q, --quiet\n"
           "      --threads N     BLAS threads [1]\n"
@@ -70,7 +78,7 @@ static void usage(FILE *fp)
 
 enum {
     O_TEST = 3200, O_ANN, O_FEAT, O_LIK, O_NPART, O_NOISE, O_MISS, O_PIX, O_CDIST, O_CAZ, O_CH, O_FOCAL, O_V, O_KSP,
-    O_SIG, O_WIN, O_SVG, O_TITLE, O_DIFF
+    O_SIG, O_WIN, O_SVG, O_TITLE, O_DIFF, O_DRANGE
 };
 
 static int num_opt(const char *name, const char *arg, double lo, double hi, double *out)
@@ -150,7 +158,7 @@ int gpm_cmd_track(int argc, char **argv)
         {"camera-height", required_argument, NULL, O_CH}, {"focal", required_argument, NULL, O_FOCAL},
         {"v", required_argument, NULL, O_V},              {"lik-spacings", required_argument, NULL, O_KSP},
         {"lik-sigma", required_argument, NULL, O_SIG},    {"window", required_argument, NULL, O_WIN},
-        {"diffusion", required_argument, NULL, O_DIFF},  {"svg", required_argument, NULL, O_SVG},          {"title", required_argument, NULL, O_TITLE},
+        {"diffusion", required_argument, NULL, O_DIFF},   {"diffusion-range", required_argument, NULL, O_DRANGE},  {"svg", required_argument, NULL, O_SVG},          {"title", required_argument, NULL, O_TITLE},
         GPM_COMMON_LONGOPTS, GPM_MOCAP_LONGOPTS,          {NULL, 0, NULL, 0}};
     gpm_common_opts_t co;
     gpm_mocap_opts_t mo;
@@ -198,7 +206,25 @@ int gpm_cmd_track(int argc, char **argv)
         case O_KSP: r = num_opt("lik-spacings", optarg, 1e-6, 1e6, &o.lik_spacings); break;
         case O_SIG: r = num_opt("lik-sigma", optarg, 1e-6, 1e9, &o.lik_sigma); break;
         case O_WIN: r = num_opt("window", optarg, 0, 1e4, &o.window); break;
-        case O_DIFF: r = num_opt("diffusion", optarg, 0, 1e6, &o.diffusion); break;
+        case O_DIFF:
+            o.diffusion_auto = strcmp(optarg, "auto") == 0;
+            if (!o.diffusion_auto && gpm_cli_parse_double(optarg, &o.diffusion) < 0) o.diffusion = -1;
+            if (!o.diffusion_auto && !(o.diffusion >= 0 && o.diffusion <= 1e6))
+                r = gpm_cli_usage(CMD, "--diffusion expects a number in [0, 1e+06] or auto, found '%s'", optarg);
+            break;
+        case O_DRANGE: {
+            char lo[64];
+            const char *comma = strchr(optarg, ',');
+            int bad = !comma || (size_t)(comma - optarg) >= sizeof lo || gpm_cli_parse_double(comma + 1, &o.diffusion_hi) < 0;
+            if (!bad) {
+                memcpy(lo, optarg, (size_t)(comma - optarg));
+                lo[comma - optarg] = '\0';
+                bad = gpm_cli_parse_double(lo, &o.diffusion_lo) < 0;
+            }
+            if (bad || !(o.diffusion_lo > 0 && o.diffusion_hi >= o.diffusion_lo && o.diffusion_hi <= 128 * o.diffusion_lo))
+                r = gpm_cli_usage(CMD, "--diffusion-range expects 0 < LO <= HI <= 128 LO, found '%s'", optarg);
+            break;
+        }
         default: r = gpm_cli_usage(CMD, "unknown option");
         }
         if (r < 0 || r == GPM_EXIT_USAGE) goto usage_fail;

@@ -10,6 +10,9 @@ expect 0 "--lik-sigma MM .*\[20\]" "$G" help track
 expect 0 "--window S .*\[0.5\]" "$G" help track
 expect 0 "NN spacings \(0: f_D.s predictive noise only, the paper.s\) \[4\]" "$G" help track
 expect 2 "--diffusion expects a number" "$G" track "$K/m.xml" "$K/walk2.bvh" --diffusion -1
+expect 0 "--diffusion-range LO,HI$" "$G" help track
+expect 2 "--diffusion expects a number in \[0, 1e\+06\] or auto, found 'often'" "$G" track "$K/m.xml" "$K/walk2.bvh" --diffusion often
+expect 2 "--diffusion-range expects 0 < LO <= HI <= 128 LO, found '4,1'" "$G" track "$K/m.xml" "$K/walk2.bvh" --diffusion-range 4,1
 
 "$G" synth --action walk --seconds 3 --fps 30 --seed 1 -o "$K/walk.bvh" >/dev/null 2>&1
 "$G" synth --action jog --seconds 3 --fps 30 --seed 2 -o "$K/jog.bvh" >/dev/null 2>&1
@@ -38,7 +41,7 @@ expect 0 "^track	rms_all=[0-9.]+	rms_near=[0-9.]+	frames=60	frames_near=31	" "$G
     --annotations "$K/a.tsv" --particles 64 -o "$K/a.csv" --svg "$K/a.svg"
 cp "$T/out.txt" "$K/summary.txt"
 expect 0 "transition walk -> jog_start at frame 31 \(1.00 s\)" cat "$K/summary.txt"
-expect 0 "^clip,frame,source_frame,time_s,phase,action,err_mm,near_transition,ess,estimate_action,x1,x2,x3,share_walk,share_jog$" head -n 1 "$K/a.csv"
+expect 0 "^clip,frame,source_frame,time_s,phase,action,err_mm,near_transition,ess,diffusion,loglik,estimate_action,x1,x2,x3,share_walk,share_jog$" head -n 1 "$K/a.csv"
 if [ "$(wc -l <"$K/a.csv")" -eq 61 ]; then ok; else bad "track CSV: $(wc -l <"$K/a.csv") lines, want 61"; fi
 if xmllint --noout "$K/a.svg" 2>/dev/null && grep -q 'class="transition"' "$K/a.svg"; then ok; else bad "track SVG not well-formed or without its transition"; fi
 "$G" track -q "$K/m.xml" "$K/walk2.bvh" --annotations "$K/a.tsv" --particles 64 -o "$K/b.csv" --svg "$K/b.svg" >/dev/null
@@ -46,3 +49,10 @@ if xmllint --noout "$K/a.svg" 2>/dev/null && grep -q 'class="transition"' "$K/a.
 if cmp -s "$K/a.csv" "$K/b.csv" && cmp -s "$K/a.svg" "$K/b.svg"; then ok; else bad "track: the same seed gave different files"; fi
 if cmp -s "$K/a.csv" "$K/c.csv"; then bad "track: --seed 2 gave the same CSV as --seed 1"; else ok; fi
 expect 0 "^track	.*frames=60" "$G" track -q "$K/m.xml" "$K/walk2.bvh" --features 2d --likelihood regress --particles 32
+# the adaptive proposal: its diffusion column moves between the ladder's ends, the same seed the same bytes
+"$G" track -q "$K/m.xml" "$K/walk2.bvh" --particles 64 --diffusion auto -o "$K/d.csv" >/dev/null
+"$G" track -q "$K/m.xml" "$K/walk2.bvh" --particles 64 --diffusion auto -o "$K/d2.csv" >/dev/null
+if cmp -s "$K/d.csv" "$K/d2.csv"; then ok; else bad "track --diffusion auto: the same seed gave different files"; fi
+if awk -F, 'NR > 1 && ($10 < 1 || $10 > 4) { b = 1 } NR > 1 && $10 != 4 { moved = 1 } END { exit b || !moved }' "$K/d.csv"; then ok
+else bad "track --diffusion auto: diffusion column outside 1..4 or never adapted"; fi
+rm -f "$K/d2.csv"
