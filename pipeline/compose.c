@@ -17,6 +17,11 @@
 #include "model_lookup.h"
 #include "tsv.h"
 
+/* Seconds of motion around a transition when eval judges it: what export gives each transition
+ * clip by default, for a loop's own clip (loop_check) and for each seam of a composed clip
+ * (gpm_compose_windows) alike. */
+#define CONTEXT_S 1.0
+
 void gpm_compose_opts_init(gpm_compose_opts_t *o)
 {
     o->seed = 1;
@@ -379,7 +384,7 @@ static int loop_check(const gpm_model_t *m, const gpm_compose_opts_t *o, const i
         rc = GPM_ENOMEM;
         goto done;
     }
-    const int lead = (int)lround(1.0 / m->layout.frame_time);
+    const int lead = (int)lround(CONTEXT_S / m->layout.frame_time);
     gpm_contact_opts_t co;
     gpm_footplant_opts_t fo;
     gpm_contact_opts_init(&co);
@@ -397,7 +402,7 @@ static int loop_check(const gpm_model_t *m, const gpm_compose_opts_t *o, const i
         gpm_clip_destroy(clips[n]);
         clips[n] = w;
         ec[n] = (gpm_eval_clip_t){names[n], clips[n], in.source_seq, in.target_seq, in.lead_in, in.path_frames,
-                                  in.lead_out};
+                                  in.lead_out, 0};
         which[n++] = p;
     }
     if (n == 0) goto done;
@@ -1006,6 +1011,12 @@ int gpm_compose_summary(const gpm_compose_t *c, const gpm_model_t *m, gpm_str_t 
     return 0;
 }
 
+/* Whether kept path p switches between two actions (else it is a loop). */
+static int switches(const gpm_model_t *m, int p)
+{
+    return strcmp(m->seq[m->paths[p].from].action, m->seq[m->paths[p].to].action) != 0;
+}
+
 void gpm_compose_windows_free(gpm_compose_window_t *win, int n)
 {
     for (int k = 0; win && k < n; k++) {
@@ -1073,9 +1084,27 @@ int gpm_compose_windows(const gpm_model_t *m, const gpm_clip_t *clip, const char
         rc = GPM_ENOMEM;
         goto done;
     }
-    const int nch = clip->skel->nchan;
+    const int nch = clip->skel->nchan, ctx = (int)lround(CONTEXT_S / clip->frame_time);
     for (int k = 0; k < n; k++) {
-        int a = k ? seam[k - 1][0] + seam[k - 1][1] : 0, b = k + 1 < n ? seam[k + 1][0] : clip->nframes;
+        /* CONTEXT_S either side, as export gives a transition clip, up to the switches between
+         * actions around it: a step's own frames and its loops all show its action. Stopping at
+         * the next seam, as before, judged the demo's walk-jog-1 on a window ending 4 frames after
+         * it (where a jog loop starts), whose few contact frames let one 3-frame toe touch (toe
+         * held, speeds 0.22-0.26 m/s at its ends) set the p95: 2.36x the sources', where the
+         * exported walk-jog-1.bvh, the same frames with 1 s around them, passes. */
+        int a = seam[k][0] - ctx, b = seam[k][0] + seam[k][1] + ctx;
+        for (int j = k - 1; j >= 0; j--)
+            if (switches(m, seam[j][2])) {
+                a = a > seam[j][0] + seam[j][1] ? a : seam[j][0] + seam[j][1];
+                break;
+            }
+        for (int j = k + 1; j < n; j++)
+            if (switches(m, seam[j][2])) {
+                b = b < seam[j][0] ? b : seam[j][0];
+                break;
+            }
+        a = a > 0 ? a : 0;
+        b = b < clip->nframes ? b : clip->nframes;
         gpm_compose_window_t *W = &(*win)[k];
         gpm_skeleton_t *sk = gpm_skeleton_dup(clip->skel);
         char buf[512], pn[256];
@@ -1094,6 +1123,7 @@ int gpm_compose_windows(const gpm_model_t *m, const gpm_clip_t *clip, const char
         W->lead_in = seam[k][0] - a;
         W->path_frames = seam[k][1];
         W->lead_out = b - seam[k][0] - seam[k][1];
+        W->no_lead = !switches(m, seam[k][2]);
         if (!W->name) {
             rc = GPM_ENOMEM;
             gpm_compose_windows_free(*win, n);

@@ -121,10 +121,13 @@ int gpm_compose_tsv(const gpm_compose_t *c, const gpm_model_t *m, gpm_str_t *out
 int gpm_compose_summary(const gpm_compose_t *c, const gpm_model_t *m, gpm_str_t *out) GPM_RESULT_USED;
 
 /* A composed clip (as read back from its BVH) cut at its seams, for gpmgm eval: one window per
- * path the timing report at tsv_path lists (its `paths` column), from the end of the path before
- * it (or the clip's start) to the start of the path after it (or the clip's end), with the path's
- * sequences and the frame counts before, in and after it; named "CLIP seam K (PATH)". *win: a new
- * array (free with gpm_compose_windows_free). Returns
+ * path the timing report at tsv_path lists (its `paths` column), 1 s either side of the path (the
+ * context export gives a transition clip) but not past the nearest switch between two actions on
+ * either side nor the clip's ends (a step's loops show its action, so they count as its frames),
+ * with the path's sequences and the frame counts before, in and after it; named "CLIP seam K
+ * (PATH)". The lead check then asks each switch to show 0.5 s of each action around it, and not a
+ * loop: it shows its action on both sides and throughout. *win: a new array (free with
+ * gpm_compose_windows_free). Returns
  * the number of windows (>= 0), GPM_EDATA (the report does not fit the clip or names a path the
  * model does not keep, with path:line), GPM_EIO, GPM_ENOMEM. */
 typedef struct {
@@ -132,6 +135,7 @@ typedef struct {
     char *name;                  /* owned */
     int source_seq, target_seq;
     int lead_in, path_frames, lead_out;
+    int no_lead;                 /* 1 for a loop: eval's lead check does not apply (eval.h) */
 } gpm_compose_window_t;
 int gpm_compose_windows(const gpm_model_t *m, const gpm_clip_t *clip, const char *clip_name, const char *tsv_path,
                         gpm_compose_window_t **win) GPM_RESULT_USED;

@@ -1411,7 +1411,7 @@ int gpm_eval_clips(const gpm_model_t *m, const gpm_eval_opts_t *o, const gpm_eva
             R->known |= GPM_EVAL_FAIL_FLOOR;
             if (R->floor_mm > o->floor_mm) R->fails |= GPM_EVAL_FAIL_FLOOR;
         }
-        if (known) {
+        if (known && !K->no_lead) {
             R->known |= GPM_EVAL_FAIL_LEAD;
             /* half a frame of slack: the seconds asked are met to the nearest frame */
             if (R->lead_in_s < R->min_in_s - 0.5 * cft || R->lead_out_s < R->min_out_s - 0.5 * cft)
@@ -1426,9 +1426,11 @@ int gpm_eval_clips(const gpm_model_t *m, const gpm_eval_opts_t *o, const gpm_eva
         e->foot_ratio_max = fmax_nan(e->foot_ratio_max, R->foot_ratio);
         e->floor_mm_max = fmax_nan(e->floor_mm_max, np > 0 ? R->floor_mm : NAN);
         e->seam_jump_max = fmax_nan(e->seam_jump_max, R->seam_jump);
-        if (known) {
+        if (known && !K->no_lead) {
             double l = fmin(R->lead_in_s, R->lead_out_s);
             e->lead_min_s = isnan(e->lead_min_s) ? l : fmin(e->lead_min_s, l);
+        }
+        if (known) {
             e->trans_min_s = isnan(e->trans_min_s) ? R->trans_s : fmin(e->trans_min_s, R->trans_s);
             e->trans_max_s = fmax_nan(e->trans_max_s, R->trans_s);
         }

@@ -125,6 +125,8 @@ typedef struct {
     const gpm_clip_t *clip;
     int source_seq, target_seq;   /* the model's sequences it leaves and enters */
     int lead_in, path_frames, lead_out; /* frames */
+    int no_lead;                  /* 1: no lead check, for a loop inside a composed clip (compose.h's
+                                   * windows): the same action on both sides, shown throughout */
 } gpm_eval_clip_t;
 
 enum {

@@ -483,7 +483,7 @@ static int index_slots(const gpm_model_t *m, const int *act, const char *dir, sl
             if (gpm_export_clip_name(m, p, buf, sizeof buf) == 0 && strcmp(buf, name) == 0) break;
         /* the path the clip was exported from says which sequences it joins */
         s->ev = (gpm_eval_clip_t){s->title.s, s->clip, p < m->npaths ? m->paths[p].from : -1,
-                                  p < m->npaths ? m->paths[p].to : -1, lin, pf, lout};
+                                  p < m->npaths ? m->paths[p].to : -1, lin, pf, lout, 0};
         s->nwin = -1;
     }
     rc = 0;
@@ -509,7 +509,7 @@ static int composed_slot(const gpm_model_t *m, const int *act, const char *path,
     if (n > 4 && strcmp(tpath + n - 4, ".bvh") == 0) tpath[n - 4] = '\0';
     strcat(tpath, ".tsv");
     FILE *fp = fopen(tpath, "r");
-    s->ev = (gpm_eval_clip_t){s->title.s, s->clip, -1, -1, -1, -1, -1};
+    s->ev = (gpm_eval_clip_t){s->title.s, s->clip, -1, -1, -1, -1, -1, 0};
     s->nwin = -1;
     if (!fp) {
         rc = gpm_str_puts(&s->figures, "no timing report (.tsv) beside the clip");
@@ -609,7 +609,7 @@ int gpm_report_build(const gpm_model_t *m, const char *clips_dir, const char *co
         for (int w = 0; w < s->nwin; w++) {
             const gpm_compose_window_t *W = &s->win[w];
             ev[nev++] = (gpm_eval_clip_t){W->name, W->clip, W->source_seq, W->target_seq, W->lead_in, W->path_frames,
-                                          W->lead_out};
+                                          W->lead_out, W->no_lead};
         }
     }
     if (nev > 0) {

@@ -10,8 +10,11 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "compose.h"
+#include "eval.h"
+#include "fileio.h"
 #include "fixture.h"
 
 /* walk (120 frames) and jog (120 frames) with cuts: walk 60 -> jog 30 (jog 100 when late_entry),
@@ -282,6 +285,68 @@ static void test_timing_why(void **state)
     gpm_model_destroy(&m);
 }
 
+/* eval's windows of a composed clip: 1 s of context either side of each played path (as export
+ * gives a transition clip), cut at the nearest switch between actions (a step's loops count as
+ * its action), and no lead check for a loop. On test_timing's plan, 270 frames at 30 fps, paths at
+ * output frames (0-based) 69 (walk loop), 90 (walk -> jog), 151 (jog -> walk), 232 (walk loop),
+ * each 2 frames. Before, a window ran from the path before to the path after (the first one
+ * 0..90, the second 71..151), so a switch followed closely by a loop was judged on a few frames. */
+static void test_windows(void **state)
+{
+    (void)state;
+    gpm_model_t *m = model(1);
+    gpm_compose_t *c = run(m, "walk 3s, jog 2s, walk 4s", 1);
+    assert_non_null(c);
+    assert_int_equal(c->clip->nframes, 270);
+    gpm_str_t t = GPM_STR_INIT;
+    assert_int_equal(gpm_compose_tsv(c, m, &t), 0);
+    char dir[] = "/tmp/gpmgm-compose-XXXXXX", tsv[300];
+    assert_non_null(mkdtemp(dir));
+    snprintf(tsv, sizeof tsv, "%s/c.tsv", dir);
+    assert_int_equal(gpm_file_save(tsv, t.s, t.l), 0);
+    gpm_str_free(&t);
+    gpm_compose_window_t *w = NULL;
+    int n = gpm_compose_windows(m, c->clip, "c.bvh", tsv, &w);
+    remove(tsv);
+    rmdir(dir);
+    assert_int_equal(n, 4);
+    /* {lead_in, path_frames, lead_out, no_lead}; the window starts path_first - lead_in */
+    const int want[4][5] = {{69, 30, 2, 19, 1},  /* the loop: its 1 s after stops at the switch at 90 */
+                            {90, 30, 2, 30, 0},  /* the switch: 1 s either side, the loop at 69 inside */
+                            {151, 30, 2, 30, 0}, /* the return */
+                            {232, 30, 2, 30, 1}};
+    for (int k = 0; k < 4; k++) {
+        assert_int_equal(w[k].lead_in, want[k][1]);
+        assert_int_equal(w[k].path_frames, want[k][2]);
+        assert_int_equal(w[k].lead_out, want[k][3]);
+        assert_int_equal(w[k].no_lead, want[k][4]);
+        assert_int_equal(w[k].clip->nframes, want[k][1] + want[k][2] + want[k][3]);
+        /* the window is the clip's own frames from path_first - lead_in on */
+        const size_t nch = (size_t)c->clip->skel->nchan;
+        assert_memory_equal(w[k].clip->data, c->clip->data + (size_t)(want[k][0] - want[k][1]) * nch,
+                            (size_t)w[k].clip->nframes * nch * sizeof(double));
+    }
+    assert_non_null(strstr(w[0].name, "c.bvh seam 1 (walk-walk-1)"));
+    assert_int_equal(w[1].source_seq, 0);
+    assert_int_equal(w[1].target_seq, 1);
+    /* eval applies the lead check to the switches and not to the loops */
+    gpm_eval_clip_t ec[4];
+    for (int k = 0; k < 4; k++)
+        ec[k] = (gpm_eval_clip_t){w[k].name, w[k].clip, w[k].source_seq, w[k].target_seq, w[k].lead_in,
+                                  w[k].path_frames, w[k].lead_out, w[k].no_lead};
+    gpm_eval_t *e = NULL;
+    assert_int_equal(gpm_eval_clips(m, NULL, ec, 4, &e), 0);
+    for (int k = 0; k < 4; k++) {
+        assert_int_equal((e->clips[k].known & GPM_EVAL_FAIL_LEAD) != 0, !w[k].no_lead);
+        assert_int_equal((e->clips[k].known & GPM_EVAL_FAIL_SEAM) != 0, 1);
+    }
+    assert_true(fabs(e->lead_min_s - 1.0) < 1e-9); /* the switches' 30 frames, not the loop's 19 */
+    gpm_eval_destroy(e);
+    gpm_compose_windows_free(w, n);
+    gpm_compose_destroy(c);
+    gpm_model_destroy(&m);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -289,6 +354,7 @@ int main(void)
         cmocka_unit_test(test_refusals),
         cmocka_unit_test(test_timing),
         cmocka_unit_test(test_timing_why),
+        cmocka_unit_test(test_windows),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -171,11 +171,11 @@ static int eval_clips(const char *model, const char *dir, char **extra, int next
         for (int w = 0; w < nwin[k]; w++, n++) {
             const gpm_compose_window_t *W = &wins[k][w];
             clips[n] = (gpm_eval_clip_t){W->name, W->clip, W->source_seq, W->target_seq, W->lead_in, W->path_frames,
-                                         W->lead_out};
+                                         W->lead_out, W->no_lead};
         }
         if (nwin[k] > 0) continue;
         if ((r = gpm_bvh_read(extra[k], &ro, &loaded[n])) < 0) goto fail;
-        clips[n] = (gpm_eval_clip_t){extra[k], loaded[n], -1, -1, -1, -1, -1};
+        clips[n] = (gpm_eval_clip_t){extra[k], loaded[n], -1, -1, -1, -1, -1, 0};
         n++;
     }
     if ((r = gpm_eval_clips(m, o, clips, n, &e)) < 0) goto fail;
