@@ -248,8 +248,8 @@ typedef struct {
     int open_loop;           /* the cost of a loop inside an open step: only where it must */
     const int *act, *sa, *dur, *R, *H;
     const hop_t *hop;
-    const unsigned char *usable; /* per path: 1 = plays; 2 = a loop that fails eval's checks, played
-                                  * only where no plan can do without it (at FLAWED) */
+    const unsigned char *usable; /* per path: 1 = plays; else FLAWED_BIT | the eval checks a loop
+                                  * fails, played only where no plan can do without it (flaw_cost) */
 } plan_t;
 
 /* One move out of a state: play w frames of the sequence, then path p (a loop inside step k, or
@@ -261,6 +261,18 @@ typedef struct {
 
 #define LATE 100.0
 #define FLAWED 1e7
+#define FLAWED_BIT 0x80
+
+/* The cost of playing path p once: 0 when it passes; above any timing when it is a flawed loop,
+ * and ten times that when it fails the seam, foot or floor check (a visible snap, a skating or
+ * sunken foot) rather than smoothness alone, so that of an action's flawed loops the plan plays
+ * one that at least keeps the seam, the feet and the floor (bandai3's run: run-run-2, 1.75x in
+ * smoothness, rather than run-run-3, whose seam jump is 1.01 of the sources' p99). */
+static double flaw_cost(unsigned char u)
+{
+    if (u == 1) return 0;
+    return u & (GPM_EVAL_FAIL_SEAM | GPM_EVAL_FAIL_FOOT | GPM_EVAL_FAIL_FLOOR) ? 10 * FLAWED : FLAWED;
+}
 
 /* A start |x| frames off its time: beyond tol each frame counts LATE times, so the plan keeps every
  * step within tol of its time whenever some plan can, and only then minimises the sum. */
@@ -289,7 +301,7 @@ static int plan_moves(const plan_t *P, int k, int e, int t, move_t *mv)
             if (loop) { /* an open step loops only to reach a switch it could not reach otherwise */
                 t2 = ts + h->n;
                 if (t2 > P->H[k]) continue;
-                c += (P->dur[k] > 0 ? 0.01 : P->open_loop) + (P->usable[p] == 2 ? FLAWED : 0);
+                c += (P->dur[k] > 0 ? 0.01 : P->open_loop) + flaw_cost(P->usable[p]);
             } else {
                 if (P->dur[k] > 0) {
                     c += start_cost(P, ts - (P->R[k] + P->dur[k])) + 0.01;
@@ -345,6 +357,33 @@ static int switch_times(const plan_t *P, int k, int e0, int t0, move_t *mv, unsi
     return n;
 }
 
+/* The times (base + times[i]) x ft of the n ascending frame times around req, as text into t: the
+ * two runs (consecutive frames, as a first step that may start anywhere has) before req and two
+ * after, "a-b" for a run. run: room for 2n ints. Returns whether earlier runs were left out. */
+static int times_text(const int *times, int n, int base, double ft, double req, int *run, gpm_str_t *t)
+{
+    int nr = 0, rlo = -1;
+    for (int i = 0; i < n; i++) {
+        if (nr > 0 && times[i] == run[2 * nr - 1] + 1) {
+            run[2 * nr - 1] = times[i];
+            continue;
+        }
+        run[2 * nr] = run[2 * nr + 1] = times[i];
+        nr++;
+    }
+    for (int r = 0; r < nr; r++)
+        if ((base + run[2 * r]) * ft <= req) rlo = r;
+    int i0 = rlo - 1 < 0 ? 0 : rlo - 1, i1 = rlo + 2 >= nr ? nr - 1 : rlo + 2;
+    for (int r = i0; r <= i1; r++) {
+        if (run[2 * r + 1] > run[2 * r] &&
+            gpm_str_printf(t, "%s%.2f-%.2f", t->l ? ", " : "", (base + run[2 * r]) * ft, (base + run[2 * r + 1]) * ft) < 0)
+            break;
+        if (run[2 * r + 1] == run[2 * r] && gpm_str_printf(t, "%s%.2f", t->l ? ", " : "", (base + run[2 * r]) * ft) < 0)
+            break;
+    }
+    return i0 > 0;
+}
+
 /* c as the BVH writer writes it (export's default unit) and the reader gives it back: eval judges
  * clips in that skeleton form. *out: new. */
 static int as_written(const gpm_model_t *m, const gpm_clip_t *c, gpm_clip_t **out)
@@ -365,9 +404,10 @@ static int as_written(const gpm_model_t *m, const gpm_clip_t *c, gpm_clip_t **ou
 }
 
 /* usable[p] for every kept path: 1 for a switch; for a loop, 1 when its clip as export writes it
- * (1 s either side, feet cleaned) passes eval's seam, smoothness, foot and floor checks, else 2
- * (played only where the script cannot be played without it), since a loop plays again and again
- * and its flaws with it. The loops that fail are listed in dropped. */
+ * (1 s either side, feet cleaned) passes eval's seam, smoothness, foot and floor checks, else
+ * FLAWED_BIT | the checks it fails (played only where the script cannot be played without it),
+ * since a loop plays again and again and its flaws with it. The loops that fail are listed in
+ * dropped. */
 static int loop_check(const gpm_model_t *m, const gpm_compose_opts_t *o, const int *act, const gpm_feet_t *feet,
                       const double *floor, unsigned char *usable, gpm_str_t *dropped)
 {
@@ -414,7 +454,7 @@ static int loop_check(const gpm_model_t *m, const gpm_compose_opts_t *o, const i
     for (int i = 0; i < n; i++) {
         unsigned f = e->clips[i].fails & bad;
         if (!f) continue;
-        usable[which[i]] = 2;
+        usable[which[i]] = (unsigned char)(FLAWED_BIT | f);
         size_t l = strlen(names[i]);
         if (l > 4) names[i][l - 4] = '\0';
         if ((rc = gpm_str_printf(dropped, "%s%s (%s%s%s%s", dropped->l ? ", " : "", names[i],
@@ -724,7 +764,7 @@ int gpm_compose_run(const gpm_model_t *m, const gpm_compose_script_t *sc, const 
                 kcur = kk;
             } else {
                 c->steps[kk].loops++;
-                if (usable[p] == 2) flawed[kk] = p;
+                if (usable[p] != 1) flawed[kk] = p;
             }
             c->seam_first[c->nseams] = n;
             c->seam_path[c->nseams] = p;
@@ -831,8 +871,14 @@ int gpm_compose_run(const gpm_model_t *m, const gpm_compose_script_t *sc, const 
             char pn[256] = "?";
             if (gpm_export_clip_name(m, flawed[k], pn, sizeof pn) == 0 && strlen(pn) > 4) pn[strlen(pn) - 4] = '\0';
             size_t l = strlen(S->note);
-            snprintf(S->note + l, sizeof S->note - l, "%splays loop %s, which fails eval's checks: the script has no "
-                     "other way", l ? "; " : "", pn);
+            static const char *what[] = {"seam", "smoothness", "foot", "floor"};
+            char checks[64] = "";
+            int nb = 0;
+            for (int b = 0; b < 4; b++)
+                if (usable[flawed[k]] & (1u << b))
+                    snprintf(checks + strlen(checks), sizeof checks - strlen(checks), "%s%s", nb++ ? " and " : "", what[b]);
+            snprintf(S->note + l, sizeof S->note - l, "%splays loop %s, which fails eval's %s check%s: the script has no "
+                     "other way", l ? "; " : "", pn, checks, nb > 1 ? "s" : "");
         }
         if (k > 0 && fabs(err) > 0.5 + 1e-9) {
             /* why: the times at which the step before could switch, from where it was entered */
@@ -853,40 +899,43 @@ int gpm_compose_run(const gpm_model_t *m, const gpm_compose_script_t *sc, const 
             l += (size_t)snprintf(S->note + l, sizeof S->note - l, "%sstarts %.2f s %s: ", l ? "; " : "", fabs(err),
                                   err > 0 ? "late" : "early");
             if (l >= sizeof S->note) l = sizeof S->note - 1;
-            if (near)
-                snprintf(S->note + l, sizeof S->note - l, "a switch nearer its time would put a later step further off");
+            if (near) {
+                l += (size_t)snprintf(S->note + l, sizeof S->note - l, "a switch nearer its time would put a later step "
+                                                                      "further off");
+                if (l >= sizeof S->note) l = sizeof S->note - 1;
+                /* which is so when this step cannot last its duration from where it is entered:
+                 * its own switch times to the next step, as durations */
+                int64_t ek = -1;
+                for (int i = 0; i < nchain && ek < 0 && k + 1 < K && dur[k] > 0; i++) {
+                    int kk;
+                    STEP_OF(chain[i], kk);
+                    if (kk == k) ek = chain[i] - off[k];
+                }
+                if (ek >= 0) {
+                    const int e1 = (int)(ek / (H[k] + 1)), t1 = (int)(ek % (H[k] + 1));
+                    int nk = switch_times(&P, k, e1, t1, mv, reach, swt), fits = 0;
+                    const int b1 = S->trans_frames - t1; /* the step's frames at its axis time 0 */
+                    for (int i = 0; i < nk; i++) fits |= fabs((b1 + swt[i]) * ft - dur[k] * ft) <= 0.5 + 1e-9;
+                    gpm_str_t t = GPM_STR_INIT;
+                    int more = fits ? 0 : times_text(swt, nk, b1, ft, dur[k] * ft, run, &t);
+                    if (!fits && t.s)
+                        snprintf(S->note + l, sizeof S->note - l, ": from where it is entered, %s can last only %s%s s "
+                                 "before its switch to %s (each loop adds a whole cycle), none within 0.5 s of the %.2f "
+                                 "s asked",
+                                 sc->steps[k].action, more ? "..., " : "", t.s, sc->steps[k + 1].action, dur[k] * ft);
+                    gpm_str_free(&t);
+                }
+            }
             else if (dur[kp] > 0 && ns > 0 && (base + swt[0]) * ft > req)
                 snprintf(S->note + l, sizeof S->note - l,
                          "step %d (%s, %.2f-%.2f s) is shorter than the model's shortest switch interval there: "
                          "its first switch to %s starts %.2f s after the step starts", k, sc->steps[kp].action, from,
                          from + want, sc->steps[k].action, (base + swt[0]) * ft - from);
             else {
-                /* the switch times around the requested one, two runs before and two after (a run:
-                 * consecutive frames, as a first step that may start anywhere has) */
                 gpm_str_t t = GPM_STR_INIT;
-                int nr = 0, rlo = -1;
-                for (int i = 0; i < ns; i++) {
-                    if (nr > 0 && swt[i] == run[2 * nr - 1] + 1) {
-                        run[2 * nr - 1] = swt[i];
-                        continue;
-                    }
-                    run[2 * nr] = run[2 * nr + 1] = swt[i];
-                    nr++;
-                }
-                for (int r = 0; r < nr; r++)
-                    if ((base + run[2 * r]) * ft <= req) rlo = r;
-                int i0 = rlo - 1 < 0 ? 0 : rlo - 1, i1 = rlo + 2 >= nr ? nr - 1 : rlo + 2;
-                for (int r = i0; r <= i1; r++) {
-                    if (run[2 * r + 1] > run[2 * r] &&
-                        gpm_str_printf(&t, "%s%.2f-%.2f", t.l ? ", " : "", (base + run[2 * r]) * ft,
-                                       (base + run[2 * r + 1]) * ft) < 0)
-                        break;
-                    if (run[2 * r + 1] == run[2 * r] &&
-                        gpm_str_printf(&t, "%s%.2f", t.l ? ", " : "", (base + run[2 * r]) * ft) < 0)
-                        break;
-                }
+                int more = times_text(swt, ns, base, ft, req, run, &t);
                 snprintf(S->note + l, sizeof S->note - l, "%s (from %.2f s) switches to %s only at %s%s s, none within "
-                         "0.5 s of %.2f s", sc->steps[kp].action, from, sc->steps[k].action, i0 > 0 ? "..., " : "",
+                         "0.5 s of %.2f s", sc->steps[kp].action, from, sc->steps[k].action, more ? "..., " : "",
                          t.s ? t.s : "-", req);
                 gpm_str_free(&t);
             }
@@ -1026,22 +1075,21 @@ void gpm_compose_windows_free(gpm_compose_window_t *win, int n)
     free(win);
 }
 
-int gpm_compose_windows(const gpm_model_t *m, const gpm_clip_t *clip, const char *clip_name, const char *tsv_path,
-                        gpm_compose_window_t **win)
+/* The paths a composed clip's timing report t (at tsv_path) lists in its `paths` column, in
+ * order: *seam (a new array) of {first frame (0-based), frames, kept path}. Returns how many
+ * (>= 0), GPM_EDATA (with path:line) or GPM_ENOMEM. */
+static int report_paths(const gpm_model_t *m, const gpm_clip_t *clip, const gpm_tsv_t *t, const char *tsv_path,
+                        int (**seamp)[3])
 {
-    gpm_tsv_t t;
     int rc, n = 0, cap = 0;
     int (*seam)[3] = NULL; /* first (0-based), frames, path */
-    *win = NULL;
-    if ((rc = gpm_tsv_load(tsv_path, &t)) < 0) return rc;
-    int kp = gpm_tsv_col(&t, "paths");
-    if (kp < 0) {
-        rc = gpm_error(GPM_EDATA, "%s:%d: expected a 'paths' column (gpmgm compose's timing report)", tsv_path,
-                       t.line[0]);
-        goto done;
-    }
-    for (int r = 0; r < t.nrows; r++) {
-        const char *p = gpm_tsv_get(&t, r, kp);
+    *seamp = NULL;
+    int kp = gpm_tsv_col(t, "paths");
+    if (kp < 0)
+        return gpm_error(GPM_EDATA, "%s:%d: expected a 'paths' column (gpmgm compose's timing report)", tsv_path,
+                         t->line[0]);
+    for (int r = 0; r < t->nrows; r++) {
+        const char *p = gpm_tsv_get(t, r, kp);
         if (strcmp(p, "-") == 0) continue;
         while (*p) {
             char *e;
@@ -1060,16 +1108,16 @@ int gpm_compose_windows(const gpm_model_t *m, const gpm_clip_t *clip, const char
                 (n > 0 && first - 1 < seam[n - 1][0] + seam[n - 1][1])) {
                 rc = gpm_error(GPM_EDATA, "%s:%d: paths: expected FIRST:FRAMES:NAME of a kept path inside the "
                                           "clip's %d frames, after the one before, found '%.*s'",
-                               tsv_path, t.line[r + 1], clip->nframes, (int)(end - gpm_tsv_get(&t, r, kp)),
-                               gpm_tsv_get(&t, r, kp));
-                goto done;
+                               tsv_path, t->line[r + 1], clip->nframes, (int)(end - gpm_tsv_get(t, r, kp)),
+                               gpm_tsv_get(t, r, kp));
+                goto fail;
             }
             if (n == cap) {
                 cap = cap ? 2 * cap : 8;
                 int (*ns)[3] = gpm_realloc(seam, (size_t)cap, sizeof *ns);
                 if (!ns) {
                     rc = GPM_ENOMEM;
-                    goto done;
+                    goto fail;
                 }
                 seam = ns;
             }
@@ -1080,6 +1128,60 @@ int gpm_compose_windows(const gpm_model_t *m, const gpm_clip_t *clip, const char
             p = *end == ',' ? end + 1 : end;
         }
     }
+    *seamp = seam;
+    return n;
+fail:
+    free(seam);
+    return rc;
+}
+
+int gpm_compose_frames(const gpm_model_t *m, const gpm_clip_t *clip, const char *tsv_path, int *seq_at, int *path_at)
+{
+    gpm_tsv_t t;
+    int rc, n, ka, kf, kn;
+    int (*seam)[3] = NULL;
+    if ((rc = gpm_tsv_load(tsv_path, &t)) < 0) return rc;
+    if ((n = rc = report_paths(m, clip, &t, tsv_path, &seam)) < 0) goto done;
+    ka = gpm_tsv_col(&t, "action");
+    kf = gpm_tsv_col(&t, "first_frame");
+    kn = gpm_tsv_col(&t, "frames");
+    if (ka < 0 || kf < 0 || kn < 0) {
+        rc = gpm_error(GPM_EDATA, "%s:%d: expected 'action', 'first_frame' and 'frames' columns (gpmgm compose's "
+                                  "timing report)", tsv_path, t.line[0]);
+        goto done;
+    }
+    for (int f = 0; f < clip->nframes; f++) seq_at[f] = path_at[f] = -1;
+    for (int r = 0; r < t.nrows; r++) {
+        int first, frames, q;
+        if ((rc = gpm_tsv_int(&t, r, "first_frame", -1, &first)) < 0 || (rc = gpm_tsv_int(&t, r, "frames", -1, &frames)) < 0)
+            goto done;
+        const char *a = gpm_tsv_get(&t, r, ka);
+        for (q = 0; q < m->nseq && strcmp(m->seq[q].action, a) != 0; q++) {}
+        if (q == m->nseq || first < 1 || frames < 1 || first - 1 + frames > clip->nframes) {
+            rc = gpm_error(GPM_EDATA, "%s:%d: expected an action of the model and frames inside the clip's %d, found "
+                                      "'%s' at frames %d + %d", tsv_path, t.line[r + 1], clip->nframes, a, first, frames);
+            goto done;
+        }
+        for (int f = first - 1; f < first - 1 + frames; f++) seq_at[f] = q;
+    }
+    for (int k = 0; k < n; k++)
+        for (int f = seam[k][0]; f < seam[k][0] + seam[k][1]; f++) path_at[f] = seam[k][2];
+    rc = 0;
+done:
+    gpm_tsv_free(&t);
+    free(seam);
+    return rc;
+}
+
+int gpm_compose_windows(const gpm_model_t *m, const gpm_clip_t *clip, const char *clip_name, const char *tsv_path,
+                        gpm_compose_window_t **win)
+{
+    gpm_tsv_t t;
+    int rc, n = 0;
+    int (*seam)[3] = NULL; /* first (0-based), frames, path */
+    *win = NULL;
+    if ((rc = gpm_tsv_load(tsv_path, &t)) < 0) return rc;
+    if ((n = rc = report_paths(m, clip, &t, tsv_path, &seam)) < 0) goto done;
     if (!(*win = gpm_calloc((size_t)n + 1, sizeof **win))) {
         rc = GPM_ENOMEM;
         goto done;

@@ -141,4 +141,11 @@ int gpm_compose_windows(const gpm_model_t *m, const gpm_clip_t *clip, const char
                         gpm_compose_window_t **win) GPM_RESULT_USED;
 void gpm_compose_windows_free(gpm_compose_window_t *win, int n);
 
+/* Per frame of a composed clip (clip->nframes entries each, caller's arrays), from its timing
+ * report at tsv_path: seq_at a sequence of the action of the step the frame belongs to (the
+ * model's first of that action), path_at the kept path it plays (-1 for the step's captured
+ * frames). For `gpmgm plot --strip --clip`. 0, GPM_EDATA (with path:line), GPM_EIO, GPM_ENOMEM. */
+int gpm_compose_frames(const gpm_model_t *m, const gpm_clip_t *clip, const char *tsv_path, int *seq_at,
+                       int *path_at) GPM_RESULT_USED;
+
 #endif

@@ -45,6 +45,7 @@ void gpm_plot_opts_init(gpm_plot_opts_t *o)
     o->clip = NULL;
     o->clip_lead_in = 0;
     o->clip_name = NULL;
+    o->per_row = 10;
 }
 
 int gpm_plot_opts_check(const gpm_plot_opts_t *o)
@@ -57,6 +58,8 @@ int gpm_plot_opts_check(const gpm_plot_opts_t *o)
         return gpm_error(GPM_EUSAGE, "lead frames must be in [0, 10000], found %d", o->lead);
     if (!(o->figure_height >= 20 && o->figure_height <= 2000))
         return gpm_error(GPM_EUSAGE, "figure height must be in [20, 2000] pixels, found %g", o->figure_height);
+    if (o->per_row < 1 || o->per_row > 10000)
+        return gpm_error(GPM_EUSAGE, "figures per row must be in [1, 10000], found %d", o->per_row);
     return 0;
 }
 
@@ -540,6 +543,12 @@ typedef struct {
     double fmin, fmax, umin, umax; /* bounds of the drawn frames' points */
     double sc, slot, left, top, W, H;
     int nfig;
+    const char **col;         /* per frame: its figure's colour */
+    unsigned char *cut;       /* per frame: a seam between the frame before and this one */
+    double label_ft;          /* > 0: figures labelled with their time, frame x label_ft seconds;
+                               * else with their frame relative to the first path frame */
+    int per_row;              /* figures per row; rows row_h pixels apart */
+    double row_h;
 } strip_t;
 
 /* The poses of the T frames into R (and where each comes from). */
@@ -609,14 +618,39 @@ static int strip_far_side(strip_t *st, double *wpos)
     return 0;
 }
 
+/* The side view of every frame of drawn (st->T of them) and the page: figures st->o->every frames
+ * apart, per_row to a row (0: all in one), the page at least 620 pixels wide. */
+static int strip_layout(strip_t *st, const gpm_clip_t *drawn, double *wpos, double *wrot, int per_row)
+{
+    int rc;
+    const gpm_plot_opts_t *o = st->o;
+    strip_side_view(st, drawn, wpos, wrot);
+    if ((rc = strip_far_side(st, wpos)) < 0) return rc;
+    double height = st->umax - st->umin;
+    if (!(height > 1e-9)) height = 1;
+    st->sc = o->figure_height / height;
+    st->slot = (st->fmax - st->fmin) * st->sc + 14;
+    if (st->slot < 30) st->slot = 30;
+    st->nfig = (st->T + o->every - 1) / o->every;
+    st->per_row = per_row > 0 && per_row < st->nfig ? per_row : st->nfig;
+    int rows = (st->nfig + st->per_row - 1) / st->per_row;
+    st->row_h = o->figure_height + 60;
+    st->left = 20;
+    st->top = 60;
+    st->W = st->left * 2 + st->per_row * st->slot;
+    st->H = st->top + o->figure_height + 84 + (rows - 1) * st->row_h;
+    if (st->W < 620) st->W = 620;
+    return 0;
+}
+
 /* Writers for the strip's SVG parts: each returns the first failure. */
 #define S(str) do { if ((rc = gpm_str_puts(out, str)) < 0) return rc; } while (0)
 #define F(...) do { if ((rc = gpm_str_printf(out, __VA_ARGS__)) < 0) return rc; } while (0)
 #define N(val) do { if ((rc = put_num(out, val)) < 0) return rc; } while (0)
 #define XY(a, b) do { if ((rc = put_xy(out, a, b)) < 0) return rc; } while (0)
 #define E(str) do { if ((rc = put_escaped(out, str)) < 0) return rc; } while (0)
-/* The document head, the title lines and the ground line. */
-static int strip_head(gpm_str_t *out, const strip_t *st)
+/* The document head, the two title lines (XML already escaped) and the ground line of each row. */
+static int strip_head(gpm_str_t *out, const strip_t *st, const char *title, const char *subtitle)
 {
     int rc;
     S("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
@@ -633,58 +667,67 @@ static int strip_head(gpm_str_t *out, const strip_t *st)
     S("\" height=\"");
     N(st->H);
     S("\" fill=\"#ffffff\"/>\n");
-    F("<text x=\"20\" y=\"20\" font-family=\"sans-serif\" font-size=\"15\">path %d: ", st->path + 1);
-    E(st->Pa->from >= 0 && st->Pa->from < st->m->nseq ? st->m->seq[st->Pa->from].action : "?");
-    S(" -&gt; ");
-    E(st->Pa->to >= 0 && st->Pa->to < st->m->nseq ? st->m->seq[st->Pa->to].action : "?");
-    F(" (rank %d)</text>\n<text x=\"20\" y=\"36\" font-family=\"sans-serif\" font-size=\"11\">%d path frames, "
-      "%d source and %d target frames around them; every %d frames; side view; ",
-      st->Pa->rank + 1, st->n, st->before, st->after, st->o->every);
-    if (st->o->clip) {
-        S("the clip as written");
-        if (st->o->clip_name) {
-            S(", ");
-            E(st->o->clip_name);
-        }
-    } else {
-        S("the path's poses (before export's foot cleanup)");
-    }
+    S("<text x=\"20\" y=\"20\" font-family=\"sans-serif\" font-size=\"15\">");
+    S(title);
+    S("</text>\n<text x=\"20\" y=\"36\" font-family=\"sans-serif\" font-size=\"11\">");
+    S(subtitle);
     S("</text>\n");
     /* Ground line at the lowest drawn joint. */
-    double ground = st->top + st->o->figure_height;
-    S("<line x1=\"");
-    N(st->left);
-    S("\" y1=\"");
-    N(ground);
-    S("\" x2=\"");
-    N(st->W - st->left);
-    S("\" y2=\"");
-    N(ground);
-    S("\" stroke=\"#bbbbbb\" stroke-width=\"1\"/>\n");
+    for (int r = 0; r * st->per_row < st->nfig; r++) {
+        double ground = st->top + st->o->figure_height + r * st->row_h;
+        S("<line x1=\"");
+        N(st->left);
+        S("\" y1=\"");
+        N(ground);
+        S("\" x2=\"");
+        N(st->W - st->left);
+        S("\" y2=\"");
+        N(ground);
+        S("\" stroke=\"#bbbbbb\" stroke-width=\"1\"/>\n");
+    }
+    return 0;
+}
+
+/* The path strip's title lines. */
+static int strip_titles(const strip_t *st, gpm_str_t *title, gpm_str_t *sub)
+{
+    int rc;
+    const gpm_model_t *m = st->m;
+    if ((rc = gpm_str_printf(title, "path %d: ", st->path + 1)) < 0 ||
+        (rc = gpm_str_put_xml(title, st->Pa->from >= 0 && st->Pa->from < m->nseq ? m->seq[st->Pa->from].action : "?")) < 0 ||
+        (rc = gpm_str_puts(title, " -&gt; ")) < 0 ||
+        (rc = gpm_str_put_xml(title, st->Pa->to >= 0 && st->Pa->to < m->nseq ? m->seq[st->Pa->to].action : "?")) < 0 ||
+        (rc = gpm_str_printf(title, " (rank %d)", st->Pa->rank + 1)) < 0 ||
+        (rc = gpm_str_printf(sub, "%d path frames, %d source and %d target frames around them; every %d frames; side view; ",
+                             st->n, st->before, st->after, st->o->every)) < 0)
+        return rc;
+    if (!st->o->clip) return gpm_str_puts(sub, "the path's poses (before export's foot cleanup)");
+    if ((rc = gpm_str_puts(sub, "the clip as written")) < 0) return rc;
+    if (st->o->clip_name && ((rc = gpm_str_puts(sub, ", ")) < 0 || (rc = gpm_str_put_xml(sub, st->o->clip_name)) < 0))
+        return rc;
     return 0;
 }
 
 /* Every drawn frame's figure (near and far side), its frame number, the seams between them,
  * and the closing note. */
-static int strip_figures(gpm_str_t *out, const strip_t *st)
+static int strip_figures(gpm_str_t *out, const strip_t *st, const char *caption1, const char *caption2)
 {
     int rc;
-    double ground = st->top + st->o->figure_height;
     int prev_t = -1;
     for (int k = 0; k < st->nfig; k++) {
-        int t = k * st->o->every;
-        double cx = st->left + st->slot * k + (0 - st->fmin) * st->sc + 7;
+        int t = k * st->o->every, c = k % st->per_row;
+        double ground = st->top + st->o->figure_height + (k / st->per_row) * st->row_h, top = ground - st->o->figure_height;
+        double cx = st->left + st->slot * c + (0 - st->fmin) * st->sc + 7;
         /* A seam between the previous drawn frame and this one. */
         if (prev_t >= 0) {
             int seam = 0;
-            for (int u = prev_t; u < t; u++)
-                if (!(st->seg[u] == st->seg[u + 1] && st->row[u + 1] == st->row[u] + 1)) seam = 1;
+            for (int u = prev_t; u < t; u++) seam |= st->cut[u + 1];
             if (seam) {
-                double sx = st->left + st->slot * k;
+                double sx = st->left + st->slot * c;
                 S("<line class=\"seam\" x1=\"");
                 N(sx);
                 S("\" y1=\"");
-                N(st->top - 8);
+                N(top - 8);
                 S("\" x2=\"");
                 N(sx);
                 S("\" y2=\"");
@@ -692,12 +735,12 @@ static int strip_figures(gpm_str_t *out, const strip_t *st)
                 S("\" stroke=\"#e00000\" stroke-width=\"1.2\" stroke-dasharray=\"5,4\"/>\n<text x=\"");
                 N(sx);
                 S("\" y=\"");
-                N(st->top - 12);
+                N(top - 12);
                 S("\" font-family=\"sans-serif\" font-size=\"10\" fill=\"#e00000\" text-anchor=\"middle\">seam</text>\n");
             }
         }
         prev_t = t;
-        const char *col = st->kind[t] == 1 ? "#000000" : colour(st->act[st->kind[t] == 0 ? st->fseg : st->lseg]);
+        const char *col = st->col[t];
         for (int side = 1; side >= 0; side--) {
             F("<path class=\"%s\" data-frame=\"%d\" fill=\"none\" stroke=\"%s\" stroke-width=\"2\" "
               "stroke-linecap=\"round\"%s d=\"", side ? "pose-far" : "pose", t - st->before, col,
@@ -724,16 +767,21 @@ static int strip_figures(gpm_str_t *out, const strip_t *st)
         N(cx);
         S("\" y=\"");
         N(ground + 18);
-        F("\" font-family=\"sans-serif\" font-size=\"10\" text-anchor=\"middle\">%d</text>\n", t - st->before);
+        if (st->label_ft > 0)
+            F("\" font-family=\"sans-serif\" font-size=\"10\" text-anchor=\"middle\">%.1f</text>\n", t * st->label_ft);
+        else
+            F("\" font-family=\"sans-serif\" font-size=\"10\" text-anchor=\"middle\">%d</text>\n", t - st->before);
     }
     /* the caption in two lines, so it fits the narrowest strip */
     S("<text x=\"20\" y=\"");
     N(st->H - 26);
-    S("\" font-family=\"sans-serif\" font-size=\"11\">frame numbers relative to the first transition frame; "
-      "red dashes: seams</text>\n<text x=\"20\" y=\"");
+    S("\" font-family=\"sans-serif\" font-size=\"11\">");
+    S(caption1);
+    S("</text>\n<text x=\"20\" y=\"");
     N(st->H - 12);
-    S("\" font-family=\"sans-serif\" font-size=\"11\">coloured: source / target clip frames; black: transition "
-      "frames; faded: far side</text>\n");
+    S("\" font-family=\"sans-serif\" font-size=\"11\">");
+    S(caption2);
+    S("</text>\n");
     S("</svg>\n");
     return 0;
 }
@@ -751,6 +799,7 @@ int gpm_plot_strip(const gpm_model_t *m, int path, const gpm_plot_opts_t *o, gpm
     double *pose = NULL, *wpos = NULL, *wrot = NULL;
     gpm_mat_t R = GPM_MAT_INIT;
     gpm_clip_t *clip = NULL;
+    gpm_str_t title = GPM_STR_INIT, sub = GPM_STR_INIT;
     strip_t st;
     memset(&st, 0, sizeof st);
     if (!o) {
@@ -803,7 +852,9 @@ int gpm_plot_strip(const gpm_model_t *m, int path, const gpm_plot_opts_t *o, gpm
     wpos = gpm_malloc((size_t)sk->njoints, 3 * sizeof(double));
     wrot = gpm_malloc((size_t)sk->njoints, 9 * sizeof(double));
     st.pts = gpm_malloc((size_t)T * sk->njoints, 2 * sizeof(double));
-    if (!st.seg || !st.row || !st.kind || !pose || !st.act || !wpos || !wrot || !st.pts) {
+    st.col = gpm_malloc((size_t)T, sizeof *st.col);
+    st.cut = gpm_malloc((size_t)T, 1);
+    if (!st.seg || !st.row || !st.kind || !pose || !st.act || !wpos || !wrot || !st.pts || !st.col || !st.cut) {
         rc = GPM_ENOMEM;
         goto done;
     }
@@ -828,22 +879,21 @@ int gpm_plot_strip(const gpm_model_t *m, int path, const gpm_plot_opts_t *o, gpm
                 ? gpm_skeleton_find(sk, m->skel->joints[m->layout.traj_joint].name)
                 : -1;
     if (st.tj < 0 || st.tj >= sk->njoints) st.tj = 0;
-    strip_side_view(&st, drawn, wpos, wrot);
-    if ((rc = strip_far_side(&st, wpos)) < 0) goto done;
-    double height = st.umax - st.umin;
-    if (!(height > 1e-9)) height = 1;
-    st.sc = o->figure_height / height;
-    st.slot = (st.fmax - st.fmin) * st.sc + 14;
-    if (st.slot < 30) st.slot = 30;
-    st.nfig = (T + o->every - 1) / o->every;
-    st.left = 20;
-    st.top = 60;
-    st.W = st.left * 2 + st.nfig * st.slot;
-    st.H = st.top + o->figure_height + 84;
-    if (st.W < 620) st.W = 620;
-    if ((rc = strip_head(out, &st)) < 0 || (rc = strip_figures(out, &st)) < 0) goto done;
+    for (int t = 0; t < T; t++) {
+        st.col[t] = st.kind[t] == 1 ? "#000000" : colour(st.act[st.kind[t] == 0 ? st.fseg : st.lseg]);
+        st.cut[t] = t > 0 && !(st.seg[t - 1] == st.seg[t] && st.row[t] == st.row[t - 1] + 1);
+    }
+    if ((rc = strip_layout(&st, drawn, wpos, wrot, 0)) < 0) goto done;
+    if ((rc = strip_titles(&st, &title, &sub)) < 0 || (rc = strip_head(out, &st, title.s, sub.s)) < 0 ||
+        (rc = strip_figures(out, &st, "frame numbers relative to the first transition frame; red dashes: seams",
+                            "coloured: source / target clip frames; black: transition frames; faded: far side")) < 0)
+        goto done;
     rc = 0;
 done:
+    gpm_str_free(&title);
+    gpm_str_free(&sub);
+    free(st.col);
+    free(st.cut);
     free(st.seg);
     free(st.row);
     free(st.kind);
@@ -856,5 +906,87 @@ done:
     free(st.far);
     gpm_mat_destroy(&R);
     gpm_clip_destroy(clip);
+    return rc;
+}
+
+int gpm_plot_strip_clip(const gpm_model_t *m, const gpm_clip_t *clip, const int *seq_at, const int *path_at,
+                        const gpm_plot_opts_t *o, gpm_str_t *out)
+{
+    gpm_plot_opts_t defaults;
+    int rc = 0, nact = 0;
+    const char **names = NULL;
+    double *wpos = NULL, *wrot = NULL;
+    gpm_str_t title = GPM_STR_INIT, sub = GPM_STR_INIT;
+    strip_t st;
+    memset(&st, 0, sizeof st);
+    if (!o) {
+        gpm_plot_opts_init(&defaults);
+        o = &defaults;
+    }
+    if ((rc = gpm_plot_opts_check(o)) < 0) return rc;
+    if (!m->skel || !clip || clip->nframes < 1) return gpm_error(GPM_EUSAGE, "plot: a strip needs a model with a skeleton and a clip");
+    if (clip->skel->njoints != m->skel->njoints)
+        return gpm_error(GPM_EUSAGE, "plot: the clip has %d joints, the model's skeleton %d", clip->skel->njoints,
+                         m->skel->njoints);
+    const gpm_skeleton_t *sk = st.sk = clip->skel;
+    const int T = st.T = clip->nframes;
+    st.m = m;
+    st.o = o;
+    st.label_ft = clip->frame_time > 0 ? clip->frame_time : m->layout.frame_time;
+    st.act = gpm_malloc((size_t)m->nseq + 1, sizeof(int));
+    st.col = gpm_malloc((size_t)T, sizeof *st.col);
+    st.cut = gpm_malloc((size_t)T, 1);
+    wpos = gpm_malloc((size_t)sk->njoints, 3 * sizeof(double));
+    wrot = gpm_malloc((size_t)sk->njoints, 9 * sizeof(double));
+    st.pts = gpm_malloc((size_t)T * sk->njoints, 2 * sizeof(double));
+    if (!st.act || !st.col || !st.cut || !wpos || !wrot || !st.pts) {
+        rc = GPM_ENOMEM;
+        goto done;
+    }
+    if ((rc = actions_of(m, st.act, &names, &nact)) < 0) goto done;
+    int npaths = 0, nloops = 0;
+    if ((rc = gpm_str_puts(&title, "composed clip: ")) < 0) goto done;
+    for (int t = 0; t < T; t++) {
+        int q = seq_at[t] >= 0 && seq_at[t] < m->nseq ? seq_at[t] : 0, p = path_at[t];
+        st.col[t] = p >= 0 ? "#000000" : colour(st.act[q]);
+        st.cut[t] = t > 0 && p != path_at[t - 1];
+        if (p >= 0 && (t == 0 || p != path_at[t - 1])) {
+            npaths++;
+            nloops += p < m->npaths && strcmp(m->seq[m->paths[p].from].action, m->seq[m->paths[p].to].action) == 0;
+        }
+        /* the title: the steps' actions in order */
+        if (t == 0 || seq_at[t] != seq_at[t - 1]) {
+            if ((t > 0 && (rc = gpm_str_puts(&title, " -&gt; ")) < 0) || (rc = gpm_str_put_xml(&title, m->seq[q].action)) < 0)
+                goto done;
+        }
+    }
+    st.up = sk->up;
+    st.fw = (st.up + 1) % 3;
+    st.lat = (st.up + 2) % 3;
+    st.tj = m->layout.traj_joint >= 0 && m->layout.traj_joint < m->skel->njoints
+                ? gpm_skeleton_find(sk, m->skel->joints[m->layout.traj_joint].name)
+                : -1;
+    if (st.tj < 0 || st.tj >= sk->njoints) st.tj = 0;
+    if ((rc = strip_layout(&st, clip, wpos, wrot, o->per_row)) < 0) goto done;
+    if ((rc = gpm_str_printf(&sub, "%d frames (%.2f s), %d transitions of which %d loops; every %d frames; side view; "
+                                   "the clip as written", T, T * st.label_ft, npaths, nloops, o->every)) < 0 ||
+        (o->clip_name && ((rc = gpm_str_puts(&sub, ", ")) < 0 || (rc = gpm_str_put_xml(&sub, o->clip_name)) < 0)))
+        goto done;
+    if ((rc = strip_head(out, &st, title.s, sub.s)) < 0 ||
+        (rc = strip_figures(out, &st, "seconds from the clip's start; red dashes: seams (where a transition or loop starts or ends)",
+                            "coloured: each step's captured frames, by action; black: transition and loop frames; faded: far side")) < 0)
+        goto done;
+    rc = 0;
+done:
+    gpm_str_free(&title);
+    gpm_str_free(&sub);
+    free(st.act);
+    free(st.col);
+    free(st.cut);
+    free((void *)names);
+    free(wpos);
+    free(wrot);
+    free(st.pts);
+    free(st.far);
     return rc;
 }

@@ -42,6 +42,7 @@ typedef struct {
     const gpm_clip_t *clip;
     int clip_lead_in;
     const char *clip_name;  /* named in the strip's subtitle [NULL] */
+    int per_row;            /* strip of a whole clip (gpm_plot_strip_clip): figures per row [10] */
 } gpm_plot_opts_t;
 
 void gpm_plot_opts_init(gpm_plot_opts_t *o);
@@ -56,6 +57,14 @@ int gpm_plot_latent(const gpm_model_t *m, const gpm_plot_opts_t *o, gpm_str_t *o
  * Y. Returns 0, GPM_EUSAGE (no such path, matrix model), GPM_EDATA, GPM_ENOMEM. */
 int gpm_plot_strip(const gpm_model_t *m, int path, const gpm_plot_opts_t *o, gpm_str_t *out) GPM_RESULT_USED;
 
+/* Append the pose-strip SVG of a whole clip of m's skeleton (a composed clip, gpmgm compose):
+ * every o->every-th frame, o->per_row figures to a row, each labelled with its time in
+ * seconds and drawn as the path strip draws its poses; frame t in the colour of sequence
+ * seq_at[t]'s action, or black where path_at[t] >= 0 (a kept path's frames: a switch or a loop),
+ * a dashed seam where path_at changes. o->clip_name is named in the subtitle. 0, GPM_EUSAGE (no
+ * skeleton, another skeleton's clip), GPM_ENOMEM. */
+int gpm_plot_strip_clip(const gpm_model_t *m, const gpm_clip_t *clip, const int *seq_at, const int *path_at,
+                        const gpm_plot_opts_t *o, gpm_str_t *out) GPM_RESULT_USED;
 /* The colour of action k (first-seen order of the labels) in every figure, "#rrggbb". */
 const char *gpm_plot_colour(int k);
 

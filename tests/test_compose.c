@@ -254,6 +254,19 @@ static void test_timing_why(void **state)
     gpm_compose_destroy(c);
     gpm_model_destroy(&m);
 
+    /* a step that cannot last its duration from where it is entered: jog lasts 2 + (90 - 30) = 61
+     * frames, or 76 more per loop (2.03, 4.57, 7.10 s), so for 3.3 s the plan moves its start
+     * (walk 1 s ends at 1.77 s, 0.77 s late) and the note says what the jog can last */
+    m = model(1);
+    c = run(m, "walk 1s, jog 3.3s, walk 1s", 1);
+    assert_non_null(c);
+    assert_non_null(strstr(c->steps[1].note, "starts 0.77 s late: a switch nearer its time would put a later step "
+                                             "further off: from where it is entered, jog can last only 2.03, 4.57, "
+                                             "7.10 s before its switch to walk (each loop adds a whole cycle), none "
+                                             "within 0.5 s of the 3.30 s asked"));
+    gpm_compose_destroy(c);
+    gpm_model_destroy(&m);
+
     /* jog entered at 101, after its only exit (90): the open step loops (110 -> 35) to reach it */
     m = model_at(1, 1);
     c = run(m, "walk 1s, jog, walk", 1);
@@ -266,7 +279,8 @@ static void test_timing_why(void **state)
     c = run_check(m, "walk 1s, jog, walk", 1, 1);
     assert_non_null(c);
     assert_int_equal(c->steps[1].loops, 1);
-    assert_non_null(strstr(c->steps[1].note, "plays loop jog-jog-1, which fails eval's checks: the script has no other way"));
+    assert_non_null(strstr(c->steps[1].note, "plays loop jog-jog-1, which fails eval's seam and smoothness checks: the "
+                                             "script has no other way"));
     gpm_compose_destroy(c);
     gpm_model_destroy(&m);
     /* a last step longer than its clip, without loops: it ends early and says why */

@@ -1,11 +1,13 @@
 /* cmd_plot.c: `gpmgm plot MODEL --latent OUT.svg | --strip OUT.svg [--path K]` (pipeline/plot.h). */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "bvh.h"
 #include "cli.h"
 #include "commands.h"
+#include "compose.h"
 #include "export.h"
 #include "fileio.h"
 #include "model.h"
@@ -19,7 +21,7 @@ static void usage(FILE *fp)
     gpm_plot_opts_t d;
     gpm_plot_opts_init(&d);
     fprintf(fp,
-            "Usage: gpmgm plot [options] MODEL (--latent OUT.svg | --strip OUT.svg [--path K])...\n\n"
+            "Usage: gpmgm plot [options] MODEL (--latent OUT.svg | --strip OUT.svg [--path K | --clip C.bvh])...\n\n"
             "SVG figures of a model, written atomically:\n"
             "  --latent: the latent space projected on the first two principal axes of the sample\n"
             "    points: each action's samples (one colour per action), the interpolated candidates\n"
@@ -28,7 +30,10 @@ static void usage(FILE *fp)
             "    side view in each pose's heading frame, every N-th frame, seams dashed (Fig. 11):\n"
             "    the clip as written, feet as exported: with -d DIR the BVH DIR/index.tsv lists for\n"
             "    path K, else for a refit model the clip `gpmgm export` writes with its defaults;\n"
-            "    an earlier stage's model has no clips yet, and its path's poses are drawn.\n"
+            "    an earlier stage's model has no clips yet, and its path's poses are drawn;\n"
+            "    with --clip C.bvh (gpmgm compose's clip, its timing report C.tsv beside it) the\n"
+            "    whole composed clip in rows, each step's frames in its action's colour, every\n"
+            "    transition and loop black, its seams dashed.\n"
             "A pruned model keeps only the candidates its paths run through; --candidates-from names\n"
             "an earlier stage's model of the same run (project.xml, graph.xml) to draw all of them.\n\n"
             "Options:\n"
@@ -36,6 +41,8 @@ static void usage(FILE *fp)
             "      --strip FILE    write the pose strip of path K to FILE\n"
             "      --path K        kept path for --strip, from 1 (index.tsv's order) [1]\n"
             "  -d, --dir DIR       strip: draw the clip export wrote into DIR (its index.tsv)\n"
+            "      --clip FILE     strip: draw the composed clip FILE (FILE.tsv beside it) [none]\n"
+            "      --per-row N     strip --clip: figures per row [%d]\n"
             "      --every N       strip: draw every N-th frame [%d]\n"
             "      --lead N|Ts     strip: source / target frames shown around the path, or\n"
             "                      seconds (0.5s, at the model's frame rate) [%d]\n"
@@ -45,10 +52,10 @@ static void usage(FILE *fp)
             "                      instead of the plotted model's own\n"
             "  -v, --verbose / -q, --quiet\n"
             "  -h, --help          this help\n",
-            d.every, d.lead, d.figure_height, d.width, d.height);
+            d.per_row, d.every, d.lead, d.figure_height, d.width, d.height);
 }
 
-enum { O_LATENT = 3200, O_STRIP, O_PATH, O_EVERY, O_LEAD, O_FIGH, O_SIZE, O_CANDS };
+enum { O_LATENT = 3200, O_STRIP, O_PATH, O_EVERY, O_LEAD, O_FIGH, O_SIZE, O_CANDS, O_CLIP, O_PERROW };
 
 /* Path p's clip as export wrote it into dir: the BVH its index.tsv lists under the clip name
  * export gives path p, and that row's lead-in. *clip NULL with 0 when the index does not list it. */
@@ -79,6 +86,33 @@ static int written_clip(const gpm_model_t *m, int p, const char *dir, gpm_clip_t
     return gpm_bvh_read(path, &ro, clip);
 }
 
+/* The strip of the composed clip at path (its timing report beside it, as gpmgm eval reads it). */
+static int strip_composed(const gpm_model_t *m, const char *path, gpm_plot_opts_t *o, gpm_str_t *s)
+{
+    size_t l = strlen(path);
+    int rc, *seq_at = NULL, *path_at = NULL;
+    char tsv[4096];
+    if (l < 5 || strcmp(path + l - 4, ".bvh") != 0 || l >= sizeof tsv)
+        return gpm_error(GPM_EUSAGE, "%s: expected a composed clip C.bvh (its timing report C.tsv beside it)", path);
+    snprintf(tsv, sizeof tsv, "%.*s.tsv", (int)(l - 4), path);
+    gpm_bvh_read_opts_t ro;
+    gpm_bvh_read_opts_init(&ro);
+    ro.up = m->skel ? m->skel->up : -1;
+    gpm_clip_t *c = NULL;
+    if ((rc = gpm_bvh_read(path, &ro, &c)) < 0) return rc;
+    if (!(seq_at = malloc(((size_t)c->nframes + 1) * sizeof *seq_at)) ||
+        !(path_at = malloc(((size_t)c->nframes + 1) * sizeof *path_at)))
+        rc = gpm_error(GPM_ENOMEM, "out of memory");
+    if (rc >= 0) rc = gpm_compose_frames(m, c, tsv, seq_at, path_at);
+    const char *base = strrchr(path, '/');
+    o->clip_name = base ? base + 1 : path;
+    if (rc >= 0) rc = gpm_plot_strip_clip(m, c, seq_at, path_at, o, s);
+    free(seq_at);
+    free(path_at);
+    gpm_clip_destroy(c);
+    return rc;
+}
+
 int gpm_cmd_plot(int argc, char **argv)
 {
     static const struct option longopts[] = {
@@ -86,12 +120,14 @@ int gpm_cmd_plot(int argc, char **argv)
         {"path", required_argument, NULL, O_PATH},     {"every", required_argument, NULL, O_EVERY},
         {"lead", required_argument, NULL, O_LEAD},     {"figure-height", required_argument, NULL, O_FIGH},
         {"size", required_argument, NULL, O_SIZE},     {"candidates-from", required_argument, NULL, O_CANDS},
-        {"dir", required_argument, NULL, 'd'},
+        {"dir", required_argument, NULL, 'd'},         {"clip", required_argument, NULL, O_CLIP},
+        {"per-row", required_argument, NULL, O_PERROW},
         GPM_COMMON_LONGOPTS,
         {NULL, 0, NULL, 0}};
     gpm_common_opts_t co;
     gpm_plot_opts_t o;
-    const char *latent = NULL, *strip = NULL, *cands = NULL, *dir = NULL;
+    const char *latent = NULL, *strip = NULL, *cands = NULL, *dir = NULL, *composed = NULL;
+    int path_given = 0;
     long path = 1; /* 1-based, as clip names and index.tsv count paths */
     double lead_s = -1; /* --lead in seconds, resolved at the model's rate */
     int c, r;
@@ -107,7 +143,12 @@ int gpm_cmd_plot(int argc, char **argv)
         case O_STRIP: strip = optarg; break;
         case O_CANDS: cands = optarg; break;
         case 'd': dir = optarg; break;
+        case O_CLIP: composed = optarg; break;
+        case O_PERROW:
+            if (gpm_cli_int_opt(CMD, "per-row", optarg, 1, 10000, &o.per_row) < 0) return GPM_EXIT_USAGE;
+            break;
         case O_PATH:
+            path_given = 1;
             if (gpm_cli_parse_long(optarg, 1, 1000000000L, &path) < 0)
                 return gpm_cli_usage(CMD, "--path expects a path number from 1, found '%s'", optarg);
             break;
@@ -138,6 +179,8 @@ int gpm_cmd_plot(int argc, char **argv)
     if (co.out) return gpm_cli_usage(CMD, "-o is not used: name the outputs with --latent / --strip");
     if (cands && !latent) return gpm_cli_usage(CMD, "--candidates-from is for --latent");
     if (dir && !strip) return gpm_cli_usage(CMD, "-d is for --strip");
+    if (composed && (!strip || dir || path_given))
+        return gpm_cli_usage(CMD, "--clip is for --strip, instead of --path and -d");
     if ((latent && (r = gpm_cli_check_out_file(CMD, "--latent", latent, 0)) != 0) ||
         (strip && (r = gpm_cli_check_out_file(CMD, "--strip", strip, 0)) != 0))
         return r;
@@ -163,7 +206,9 @@ int gpm_cmd_plot(int argc, char **argv)
         if ((r = gpm_plot_latent(m, &o, &s)) < 0 || (r = gpm_file_save(latent, s.s, s.l)) < 0) goto fail;
         s.l = 0;
     }
-    if (strip) {
+    if (strip && composed) {
+        if ((r = strip_composed(m, composed, &o, &s)) < 0 || (r = gpm_file_save(strip, s.s, s.l)) < 0) goto fail;
+    } else if (strip) {
         if ((r = gpm_cli_need_stage(argv[optind], m, GPM_STAGE_GRAPH, 1, "plot --strip")) < 0) goto fail;
         if (path > m->npaths) {
             int n = m->npaths;

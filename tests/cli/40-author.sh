@@ -51,3 +51,17 @@ awk -F'\t' 'NR > 1 && $13 != "-"' "$A/c.tsv" | grep -Eq ':[0-9]+:walk-jog-1' && 
 "$G" eval "$P/model.xml" --clip "$A/c.bvh" -o "$A/c-eval.txt" >/dev/null 2>&1
 expect 0 "c.bvh seam 1 \(walk-jog-1\)" cat "$A/c-eval.txt"
 grep -q 'seam 1: ' "$A/rc.html" && ok || bad "report lacks the composed clip's seam figures"
+# its pose strip (plot --strip --clip): every frame drawn, in rows, a dashed seam where each path
+# starts and where it ends, its frames black, the steps' frames in their actions' colours
+expect 0 "" "$G" plot "$P/model.xml" --strip "$A/cs.svg" --clip "$A/c.bvh" --every 1 --per-row 12
+nfig=$(grep -c 'class="pose"' "$A/cs.svg")
+nfr=$(awk -F'\t' 'NR > 1 { s += $8 } END { print s }' "$A/c.tsv")
+[ "$nfig" = "$nfr" ] && ok || bad "the composed clip's strip draws $nfig figures for its $nfr frames"
+npath=$(awk -F'\t' 'NR > 1 && $13 != "-" { print $13 }' "$A/c.tsv" | tr ',' '\n' | grep -c .)
+[ "$(grep -c 'class="seam"' "$A/cs.svg")" = $((2 * npath)) ] && ok || bad "the composed clip's strip lacks a seam at each path's ends"
+plen=$(awk -F'\t' 'NR == 3 { print $10 }' "$A/c.tsv")
+[ "$(grep -c 'class="pose" [^>]*stroke="#000000"' "$A/cs.svg")" = "$plen" ] && ok || bad "the strip's black figures are not the path's $plen frames"
+[ "$(grep -c '<line x1=.*stroke="#bbbbbb"' "$A/cs.svg")" = $(((nfr + 11) / 12)) ] && ok || bad "the strip is not in rows of 12"
+expect 2 "--clip is for --strip" "$G" plot "$P/model.xml" --latent "$A/l.svg" --clip "$A/c.bvh"
+expect 1 "expected a composed clip" "$G" plot "$P/model.xml" --strip "$A/cs2.svg" --clip "$A/c.tsv"
+absent "$A/cs2.svg" "a refused strip"
