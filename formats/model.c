@@ -1315,6 +1315,7 @@ static int read_model(const ld_t *ld, xmlNode *root, gpm_model_t *m)
     return 0;
 }
 
+/* The root element and its version: returns the version (1 or 2) or an error. */
 static int check_root(const ld_t *ld, xmlNode *root)
 {
     if (!root) return gpm_error(GPM_EDATA, "%s:1: no root element", ld->path);
@@ -1323,9 +1324,9 @@ static int check_root(const ld_t *ld, xmlNode *root)
                     (const char *)root->name);
     xmlChar *v = xmlGetProp(root, (const xmlChar *)"version");
     if (!v) return lerr(ld, root, "<%s> lacks a version attribute", GPM_MODEL_FORMAT);
-    int rc = 0;
-    if (xmlStrcmp(v, (const xmlChar *)"1") != 0)
-        rc = lerr(ld, root, "unsupported %s version '%.24s' (this gpmgm reads version %d)", GPM_MODEL_FORMAT,
+    int rc = xmlStrcmp(v, (const xmlChar *)"1") == 0 ? 1 : 2;
+    if (xmlStrcmp(v, (const xmlChar *)"1") != 0 && xmlStrcmp(v, (const xmlChar *)"2") != 0)
+        rc = lerr(ld, root, "unsupported %s version '%.24s' (this gpmgm reads versions 1 to %d)", GPM_MODEL_FORMAT,
                   (const char *)v, GPM_MODEL_VERSION);
     xmlFree(v);
     return rc;
@@ -1402,12 +1403,14 @@ int gpm_model_parse(const char *path, const char *buf, size_t len, gpm_model_t *
         goto done;
     }
     xmlNode *root = xmlDocGetRootElement(doc);
-    if ((rc = check_root(&ld, root)) < 0) goto done;
+    int version = check_root(&ld, root);
+    if ((rc = version) < 0) goto done;
     if ((rc = validate(path, doc)) < 0) goto done;
     if (!(m = gpm_model_init())) {
         rc = GPM_ENOMEM;
         goto done;
     }
+    m->version = version;
     rc = read_model(&ld, root, m);
 done:
     if (rc < 0) gpm_model_destroy(&m);

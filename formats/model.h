@@ -117,7 +117,7 @@ typedef struct {
 } gpm_model_refit_t;
 
 typedef struct {
-    int version;               /* GPM_MODEL_VERSION after init/load */
+    int version;               /* GPM_MODEL_VERSION after init, the file's after load (saving writes the current one) */
     gpm_stage_t stage;         /* how far the pipeline has come */
     gpm_fit_record_t fit;
     gpm_skeleton_t *skel;      /* owned; NULL for a matrix fit */

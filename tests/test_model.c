@@ -574,7 +574,7 @@ static const bad_case_t bad_cases[] = {
     {"model-truncated.xml", 0, "model-truncated.xml:"},
     {"model-not-xml.xml", 1, "not a gpmgm model file"},
     {"model-wrong-root.xml", 2, "not a gpmgm model file: expected root element <gpmgm-model>, found <gpm-model>"},
-    {"model-wrong-version.xml", 2, "unsupported gpmgm-model version '2'"},
+    {"model-wrong-version.xml", 2, "unsupported gpmgm-model version '3'"},
     {"model-missing-x.xml", 9, "Expected is one of ( Y, X )"},
     {"model-unknown-element.xml", 9, "colour"},
     {"model-text-number.xml", 11, "abc"},
