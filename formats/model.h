@@ -34,7 +34,10 @@
 #include "strbuf.h"
 
 #define GPM_MODEL_FORMAT "gpmgm-model"
-#define GPM_MODEL_VERSION 1
+/* Version 2 added `source-frame-time` on <seq> and the <sparse> section; version 1 files load
+ * (their frames are then estimates), and an older gpmgm refuses a version 2 file by its number
+ * rather than by the first attribute it does not know. */
+#define GPM_MODEL_VERSION 2
 
 /* Pipeline stages, in order; a model at stage S holds every section of the stages <= S. */
 typedef enum {

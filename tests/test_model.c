@@ -297,6 +297,33 @@ static void test_roundtrip_full(void **state)
     gpm_model_destroy(NULL);
 }
 
+/* Versions: the writer writes the current one; a version 1 file (written before source-frame-time
+ * and <sparse>) loads, says so in the record, and is saved as the current version. */
+static void test_version(void **state)
+{
+    (void)state;
+    gpm_model_t *m = make_full();
+    size_t l1, l2;
+    char *s1 = write_str(m, &l1);
+    char want[64];
+    snprintf(want, sizeof want, "<gpmgm-model version=\"%d\"", GPM_MODEL_VERSION);
+    assert_non_null(strstr(s1, want));
+    assert_int_equal(GPM_MODEL_VERSION, 2);
+    gpm_model_t *m2 = parse_str("v2.xml", s1, l1);
+    assert_int_equal(m2->version, 2);
+    char *v = strstr(s1, "version=\"2\"");
+    v[9] = '1';
+    gpm_model_t *m1 = parse_str("v1.xml", s1, l1);
+    assert_int_equal(m1->version, 1);
+    char *s2 = write_str(m1, &l2);
+    assert_non_null(strstr(s2, want));
+    free(s1);
+    free(s2);
+    gpm_model_destroy(&m);
+    gpm_model_destroy(&m1);
+    gpm_model_destroy(&m2);
+}
+
 /* The sparse section (inducing inputs of f_O and f_D) round-trips, diff sees it, bad ones are refused. */
 static void test_roundtrip_sparse(void **state)
 {
@@ -725,6 +752,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_roundtrip_full),
         cmocka_unit_test(test_roundtrip_sparse),
+        cmocka_unit_test(test_version),
         cmocka_unit_test(test_stages),
         cmocka_unit_test(test_gzip),
         cmocka_unit_test(test_diff),

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<gpmgm-model version="1" stage="refit">
+<gpmgm-model version="2" stage="refit">
   <fit objective-start="1e+300" objective-end="0.3333333333333333" iterations="123" seed="4294967295">
     <command>gpmgm fit -o &quot;m &amp; n.xml&quot; &lt;in&gt;&#9;x&#10;y&#13;z</command>
     <tool-version>v0.1-été</tool-version>

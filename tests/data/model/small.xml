@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<gpmgm-model version="1" stage="fit">
+<gpmgm-model version="2" stage="fit">
   <fit objective-start="1234.5" objective-end="-0.1" iterations="20" seed="7">
     <tool-version>test</tool-version>
   </fit>
