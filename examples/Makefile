@@ -6,7 +6,8 @@
 #   touch examples/out/jog.bvh && make -C examples    reruns everything from fit
 #
 # Outputs go to out/pipeline/ (ignored by git): fit.xml .. refit.xml (the final model),
-# clips/*.bvh + clips/index.tsv, latent.svg and strip.svg (when `gpmgm plot` is in the binary).
+# clips/*.bvh + clips/index.tsv, latent.svg, strip.svg and composed-strip.svg (when `gpmgm plot` is
+# in the binary), composed.bvh + composed.tsv and report.html.
 
 GPMGM ?= ../build/gpmgm
 ACTIONS ?= actions.txt
@@ -47,12 +48,16 @@ $(OUT)/strip.svg: $(GPMGM_MODEL) $(GPMGM_INDEX)
 # naming the step, and the demo composes COMPOSE_FALLBACK instead.
 COMPOSE_SCRIPT ?= walk 3s, jog 4s, walk 3s
 COMPOSE_FALLBACK ?= jog 2s, walk 4s
-author: $(OUT)/report.html
+author: $(OUT)/report.html $(if $(GPMGM_HAVE_PLOT),$(OUT)/composed-strip.svg)
 $(OUT)/composed.tsv: $(GPMGM_MODEL) Makefile
 	$(gpmgm_q)$(GPMGM) compose $< --script "$(COMPOSE_SCRIPT)" -o $(OUT)/composed.bvh || \
 	    $(GPMGM) compose $< --script "$(COMPOSE_FALLBACK)" -o $(OUT)/composed.bvh
 $(OUT)/report.html: $(GPMGM_MODEL) $(GPMGM_INDEX) $(OUT)/composed.tsv
 	$(gpmgm_q)$(GPMGM) report $< -d $(OUT)/clips --clip $(OUT)/composed.bvh -o $@
+# The composed clip's pose strip: a figure every 0.2 s, 2 s to a row.
+$(OUT)/composed-strip.svg: $(GPMGM_MODEL) $(OUT)/composed.tsv
+	$(gpmgm_q)$(GPMGM) plot $< --strip $@ --clip $(OUT)/composed.bvh --every 6
 
 clean: gpmgm-clean
-	rm -f $(OUT)/latent.svg $(OUT)/strip.svg $(OUT)/composed.bvh $(OUT)/composed.tsv $(OUT)/report.html
+	rm -f $(OUT)/latent.svg $(OUT)/strip.svg $(OUT)/composed.bvh $(OUT)/composed.tsv $(OUT)/report.html \
+	    $(OUT)/composed-strip.svg

@@ -26,5 +26,5 @@ echo "demo: clips $O/walk.bvh $O/jog.bvh; every stage's model, transition clips 
 # ---- authoring (helper "author"): a clip from an action script and the page of every clip -------
 # (compose printed its summary line above; the per-seam verdicts of the composed clip go to a file)
 "$G" eval "$O/pipeline/refit.xml" --clip "$O/pipeline/composed.bvh" -o "$O/pipeline/composed-eval.txt" >/dev/null
-echo "demo: composed clip $O/pipeline/composed.bvh (timing report composed.tsv, verdicts composed-eval.txt); open $O/pipeline/report.html to see every transition and the composed clip moving"
+echo "demo: composed clip $O/pipeline/composed.bvh (timing report composed.tsv, verdicts composed-eval.txt, pose strip composed-strip.svg); open $O/pipeline/report.html to see every transition and the composed clip moving"
 # ---- end authoring -------------------------------------------------------------------------------

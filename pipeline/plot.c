@@ -618,12 +618,21 @@ static int strip_far_side(strip_t *st, double *wpos)
     return 0;
 }
 
-/* The side view of every frame of drawn (st->T of them) and the page: figures st->o->every frames
- * apart, per_row to a row (0: all in one), the page at least 620 pixels wide. */
+/* The axes, the side view of every frame of drawn (st->T of them, skeleton st->sk) and the page:
+ * figures st->o->every frames apart, per_row to a row (0: all in one), at least 620 pixels wide. */
 static int strip_layout(strip_t *st, const gpm_clip_t *drawn, double *wpos, double *wrot, int per_row)
 {
     int rc;
     const gpm_plot_opts_t *o = st->o;
+    const gpm_model_t *m = st->m;
+    const gpm_skeleton_t *sk = st->sk;
+    st->up = sk->up;
+    st->fw = (st->up + 1) % 3;
+    st->lat = (st->up + 2) % 3;
+    st->tj = m->layout.traj_joint >= 0 && m->layout.traj_joint < m->skel->njoints
+                 ? gpm_skeleton_find(sk, m->skel->joints[m->layout.traj_joint].name)
+                 : -1;
+    if (st->tj < 0 || st->tj >= sk->njoints) st->tj = 0;
     strip_side_view(st, drawn, wpos, wrot);
     if ((rc = strip_far_side(st, wpos)) < 0) return rc;
     double height = st->umax - st->umin;
@@ -641,6 +650,21 @@ static int strip_layout(strip_t *st, const gpm_clip_t *drawn, double *wpos, doub
     st->H = st->top + o->figure_height + 84 + (rows - 1) * st->row_h;
     if (st->W < 620) st->W = 620;
     return 0;
+}
+
+/* What a strip owns, and its two title lines. */
+static void strip_free(strip_t *st, gpm_str_t *title, gpm_str_t *sub)
+{
+    gpm_str_free(title);
+    gpm_str_free(sub);
+    free(st->col);
+    free(st->cut);
+    free(st->seg);
+    free(st->row);
+    free(st->kind);
+    free(st->act);
+    free(st->pts);
+    free(st->far);
 }
 
 /* Writers for the strip's SVG parts: each returns the first failure. */
@@ -872,13 +896,6 @@ int gpm_plot_strip(const gpm_model_t *m, int path, const gpm_plot_opts_t *o, gpm
         if ((rc = gpm_feature_decode(&m->layout, sk, &R, 0, T, &m->seq[sq].origin, &clip)) < 0) goto done;
         drawn = clip;
     }
-    st.up = sk->up;
-    st.fw = (st.up + 1) % 3;
-    st.lat = (st.up + 2) % 3;
-    st.tj = m->layout.traj_joint >= 0 && m->layout.traj_joint < m->skel->njoints
-                ? gpm_skeleton_find(sk, m->skel->joints[m->layout.traj_joint].name)
-                : -1;
-    if (st.tj < 0 || st.tj >= sk->njoints) st.tj = 0;
     for (int t = 0; t < T; t++) {
         st.col[t] = st.kind[t] == 1 ? "#000000" : colour(st.act[st.kind[t] == 0 ? st.fseg : st.lseg]);
         st.cut[t] = t > 0 && !(st.seg[t - 1] == st.seg[t] && st.row[t] == st.row[t - 1] + 1);
@@ -890,20 +907,11 @@ int gpm_plot_strip(const gpm_model_t *m, int path, const gpm_plot_opts_t *o, gpm
         goto done;
     rc = 0;
 done:
-    gpm_str_free(&title);
-    gpm_str_free(&sub);
-    free(st.col);
-    free(st.cut);
-    free(st.seg);
-    free(st.row);
-    free(st.kind);
+    strip_free(&st, &title, &sub);
     free(pose);
-    free(st.act);
     free((void *)names);
     free(wpos);
     free(wrot);
-    free(st.pts);
-    free(st.far);
     gpm_mat_destroy(&R);
     gpm_clip_destroy(clip);
     return rc;
@@ -960,16 +968,9 @@ int gpm_plot_strip_clip(const gpm_model_t *m, const gpm_clip_t *clip, const int 
                 goto done;
         }
     }
-    st.up = sk->up;
-    st.fw = (st.up + 1) % 3;
-    st.lat = (st.up + 2) % 3;
-    st.tj = m->layout.traj_joint >= 0 && m->layout.traj_joint < m->skel->njoints
-                ? gpm_skeleton_find(sk, m->skel->joints[m->layout.traj_joint].name)
-                : -1;
-    if (st.tj < 0 || st.tj >= sk->njoints) st.tj = 0;
     if ((rc = strip_layout(&st, clip, wpos, wrot, o->per_row)) < 0) goto done;
-    if ((rc = gpm_str_printf(&sub, "%d frames (%.2f s), %d transitions of which %d loops; every %d frames; side view; "
-                                   "the clip as written", T, T * st.label_ft, npaths, nloops, o->every)) < 0 ||
+    if ((rc = gpm_str_printf(&sub, "%d frames (%.2f s), %d transitions of which %d loop%s; every %d frames; side view; "
+                                   "the clip as written", T, T * st.label_ft, npaths, nloops, nloops == 1 ? "" : "s", o->every)) < 0 ||
         (o->clip_name && ((rc = gpm_str_puts(&sub, ", ")) < 0 || (rc = gpm_str_put_xml(&sub, o->clip_name)) < 0)))
         goto done;
     if ((rc = strip_head(out, &st, title.s, sub.s)) < 0 ||
@@ -978,15 +979,9 @@ int gpm_plot_strip_clip(const gpm_model_t *m, const gpm_clip_t *clip, const int 
         goto done;
     rc = 0;
 done:
-    gpm_str_free(&title);
-    gpm_str_free(&sub);
-    free(st.act);
-    free(st.col);
-    free(st.cut);
+    strip_free(&st, &title, &sub);
     free((void *)names);
     free(wpos);
     free(wrot);
-    free(st.pts);
-    free(st.far);
     return rc;
 }

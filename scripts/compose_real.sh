@@ -6,7 +6,9 @@
 # One row per script: set, script, loops played, the largest start error (s), the worst seam's jump
 # (over the sources' p99 step), foot ratio (in-contact p95 over the sources') and floor (mm), the
 # seams failing a check other than lead (the lead check counts the action between two seams), and
-# whether Blender imported the clip with gpmgm's frames and joint positions.
+# whether Blender imported the clip with gpmgm's frames and joint positions. The README's clip (c10,
+# bandai3 wave / walk / run) also gets its pose strip, OUTDIR/strip-c10.svg (the README's
+# docs/composed-wave-walk-run.svg).
 set -eu
 G=${1:-build/gpmgm}
 O=${2:-compose-real}
@@ -58,6 +60,7 @@ bandai3|walk 4.4s, run, walk 4s
 bandai3|wave 5s, walk 4.4s, run, walk 3s
 bandai3|wave 9s, walk 14s, run
 EOF
+"$G" plot -q "$O/bandai3.xml" --strip "$O/strip-c10.svg" --clip "$O/c10.bvh" --every 10 --per-row 12
 if command -v blender >/dev/null 2>&1; then
     # shellcheck disable=SC2086
     blender -b --factory-startup --python scripts/check_blender.py -- "$O/blender.tsv" $args 2>&1 |
