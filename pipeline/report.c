@@ -414,11 +414,14 @@ static int clip_figures(const gpm_eval_clipres_t *R, const char *label, gpm_str_
     return gpm_str_printf(out,
                           "%s%s: %s. Seam jump %s of the sources' p99 step; joint velocity / acceleration at the "
                           "seams %s / %s, inside %s / %s of the sources' p99; foot speed in contact p95 %s m/s (%s of "
-                          "the sources'); floor %s mm below; lead-in %s s, transition %s s, lead-out %s s",
+                          "the sources'); floor %s mm below; lead-in %s s, transition %s s, lead-out %s s%s",
                           out->l ? "\n" : "", label, v, fig(f[0], 32, R->seam_jump, 2), fig(f[1], 32, R->seam_vel, 2),
                           fig(f[2], 32, R->seam_acc, 2), fig(f[3], 32, R->inner_vel, 2), fig(f[4], 32, R->inner_acc, 2),
                           fig(f[5], 32, R->foot_p95, 3), fig(f[6], 32, R->foot_ratio, 2), fig(f[7], 32, R->floor_mm, 1),
-                          fig(f[8], 32, R->lead_in_s, 2), fig(f[9], 32, R->trans_s, 2), fig(f[10], 32, R->lead_out_s, 2));
+                          fig(f[8], 32, R->lead_in_s, 2), fig(f[9], 32, R->trans_s, 2), fig(f[10], 32, R->lead_out_s, 2),
+                          /* a composed clip's loop (compose.h's windows) */
+                          !(R->known & GPM_EVAL_FAIL_LEAD) && isfinite(R->lead_in_s)
+                              ? " (a loop: its action on both sides, no lead check)" : "");
 }
 
 /* dir + "/" + name */
@@ -483,7 +486,7 @@ static int index_slots(const gpm_model_t *m, const int *act, const char *dir, sl
             if (gpm_export_clip_name(m, p, buf, sizeof buf) == 0 && strcmp(buf, name) == 0) break;
         /* the path the clip was exported from says which sequences it joins */
         s->ev = (gpm_eval_clip_t){s->title.s, s->clip, p < m->npaths ? m->paths[p].from : -1,
-                                  p < m->npaths ? m->paths[p].to : -1, lin, pf, lout};
+                                  p < m->npaths ? m->paths[p].to : -1, lin, pf, lout, 0};
         s->nwin = -1;
     }
     rc = 0;
@@ -509,7 +512,7 @@ static int composed_slot(const gpm_model_t *m, const int *act, const char *path,
     if (n > 4 && strcmp(tpath + n - 4, ".bvh") == 0) tpath[n - 4] = '\0';
     strcat(tpath, ".tsv");
     FILE *fp = fopen(tpath, "r");
-    s->ev = (gpm_eval_clip_t){s->title.s, s->clip, -1, -1, -1, -1, -1};
+    s->ev = (gpm_eval_clip_t){s->title.s, s->clip, -1, -1, -1, -1, -1, 0};
     s->nwin = -1;
     if (!fp) {
         rc = gpm_str_puts(&s->figures, "no timing report (.tsv) beside the clip");
@@ -609,7 +612,7 @@ int gpm_report_build(const gpm_model_t *m, const char *clips_dir, const char *co
         for (int w = 0; w < s->nwin; w++) {
             const gpm_compose_window_t *W = &s->win[w];
             ev[nev++] = (gpm_eval_clip_t){W->name, W->clip, W->source_seq, W->target_seq, W->lead_in, W->path_frames,
-                                          W->lead_out};
+                                          W->lead_out, W->no_lead};
         }
     }
     if (nev > 0) {
