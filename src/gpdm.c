@@ -407,17 +407,30 @@ done:
     return rc;
 }
 
-int gpm_gpdm_holdout_score(const gpm_gpdm_t *m, double *score)
+/* The sum of r over sequence s's rows (pairs 0) or over its dynamics pairs (pairs 1, in
+ * gather_pairs' order: pair t of sequence s has input row t + s). */
+static double seq_sum(const gpm_gpdm_t *m, int s, int pairs, const double *r)
 {
-    int N = m->N, M = m->N - m->nseq, q = m->q, rc;
+    int a = m->seq_start[s], b = s + 1 < m->nseq ? m->seq_start[s + 1] : m->N;
+    if (pairs) { a -= s; b -= s + 1; }
+    double e = 0;
+    for (int i = a; i < b; i++) e += r[i];
+    return e;
+}
+
+int gpm_gpdm_holdout_errors(const gpm_gpdm_t *m, double err[4])
+{
+    int N = m->N, M = m->N - m->nseq, q = m->q, S = m->nseq, rc;
     gpm_mat_t Xin = GPM_MAT_INIT, Xout = GPM_MAT_INIT;
-    double *r = gpm_malloc((size_t)(N > M ? N : M), sizeof *r);
-    if (!r) return GPM_ENOMEM;
+    /* r: one residual a row; v: its denominator (|y_i|^2, |x_{t+1} - x_t|^2) */
+    double *r = gpm_malloc((size_t)N, sizeof *r), *v = gpm_malloc((size_t)N, sizeof *v);
+    if (!r || !v) { free(r); free(v); return GPM_ENOMEM; }
     if ((rc = gpm_mat_init(&Xin, M, q)) < 0 || (rc = gpm_mat_init(&Xout, M, q)) < 0) goto done;
     gather_pairs(m, Xin.data, Xout.data, M);
     gpm_kernel_t ko = {GPM_KERNEL_RBF, {m->theta[0], m->theta[1], m->theta[2], 0}};
     gpm_kernel_t kd = {GPM_KERNEL_LIN_RBF, {m->thetad[0], m->thetad[1], m->thetad[2], m->thetad[3]}};
     double er = 0, vr = 0, es = 0, vs = 0;
+    err[2] = err[3] = 0;
     /* a sparse fit is scored by its own approximation (sgp.h, O(N M^2)) */
     if ((rc = m->approx ? gpm_sgp_residuals_sq(&ko, m->approx, m->X.data, m->X.ld, N, m->U.data, m->U.ld, m->nind, q, m->Y.data,
                                                m->Y.ld, m->D, NULL, r)
@@ -425,6 +438,11 @@ int gpm_gpdm_holdout_score(const gpm_gpdm_t *m, double *score)
         goto done;
     for (int i = 0; i < N; i++) er += r[i];
     for (int d = 0; d < m->D; d++) vr += cblas_ddot(N, m->Y.data + (size_t)d * (size_t)m->Y.ld, 1, m->Y.data + (size_t)d * (size_t)m->Y.ld, 1);
+    for (int i = 0; i < N; i++) {
+        v[i] = 0;
+        for (int d = 0; d < m->D; d++) v[i] += GPM_AT(&m->Y, i, d) * GPM_AT(&m->Y, i, d);
+    }
+    for (int s = 0; s < S; s++) err[2] += seq_sum(m, s, 0, r) / seq_sum(m, s, 0, v) / S;
     if ((rc = m->approx ? gpm_sgp_residuals_sq(&kd, m->approx, Xin.data, Xin.ld, M, m->Ud.data, m->Ud.ld, m->nindd, q, Xout.data,
                                                Xout.ld, q, NULL, r)
                         : gpm_gp_residuals_sq(&kd, m->thetad[3], &Xin, &Xout, NULL, r)) < 0)
@@ -435,15 +453,30 @@ int gpm_gpdm_holdout_score(const gpm_gpdm_t *m, double *score)
             double st = GPM_AT(&Xout, i, c) - GPM_AT(&Xin, i, c);
             vs += st * st;
         }
+    for (int i = 0; i < M; i++) {
+        v[i] = 0;
+        for (int c = 0; c < q; c++) v[i] += (GPM_AT(&Xout, i, c) - GPM_AT(&Xin, i, c)) * (GPM_AT(&Xout, i, c) - GPM_AT(&Xin, i, c));
+    }
+    for (int s = 0; s < S; s++) err[3] += seq_sum(m, s, 1, r) / seq_sum(m, s, 1, v) / S;
     if (!(er > 0 && vr > 0 && es > 0 && vs > 0) || !isfinite(er + vr + es + vs)) {
         rc = gpm_error(GPM_ENUM, "held-out score: degenerate errors (reconstruction %g over %g, one-step %g over %g)", er, vr, es, vs);
         goto done;
     }
-    *score = log(er / vr) + log(es / vs);
+    err[0] = er / vr;
+    err[1] = es / vs;
 done:
     free(r);
+    free(v);
     gpm_mat_destroy(&Xin);
     gpm_mat_destroy(&Xout);
+    return rc;
+}
+
+int gpm_gpdm_holdout_score(const gpm_gpdm_t *m, double *score)
+{
+    double err[4];
+    int rc = gpm_gpdm_holdout_errors(m, err);
+    if (rc == 0) *score = log(err[0]) + log(err[1]);
     return rc;
 }
 
@@ -836,9 +869,12 @@ static int fit_progress(void *inst, const lbfgsfloatval_t *x, const lbfgsfloatva
     }
     c->past[k % PAST] = fx;
     if (c->ho_p && k % o->holdout_every == 0) {
-        double sc;
-        if ((c->ho_rc = gpm_gpdm_set_params(c->m, x)) < 0 || (c->ho_rc = gpm_gpdm_holdout_score(c->m, &sc)) < 0) return 1;
-        if (o->verbosity >= 1) gpm_log(GPM_LOG_DEBUG, "gpdm: iteration %d held-out score %.6g", k, sc);
+        double err[4];
+        if ((c->ho_rc = gpm_gpdm_set_params(c->m, x)) < 0 || (c->ho_rc = gpm_gpdm_holdout_errors(c->m, err)) < 0) return 1;
+        double sc = log(err[0]) + log(err[1]); /* gpm_gpdm_holdout_score's */
+        if (o->verbosity >= 1)
+            gpm_log(GPM_LOG_DEBUG, "gpdm: iteration %d held-out score %.6g (reconstruction %.6g, one-step %.6g; per sequence %.6g, %.6g)", k,
+                    sc, err[0], err[1], err[2], err[3]);
         if (sc < c->ho_best) {
             c->ho_best = sc;
             c->ho_iter = k;

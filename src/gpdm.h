@@ -262,6 +262,11 @@ int gpm_gp_residuals_sq(const gpm_kernel_t *k, double beta, const gpm_mat_t *X, 
  * the sum of |x_{t+1} - x_t|^2). Both ratios are scale-free, so the sum weighs a relative change
  * of either the same. A sparse problem's through its own approximation (sgp.h), O(N M^2). */
 int gpm_gpdm_holdout_score(const gpm_gpdm_t *m, double *score) GPM_RESULT_USED;
+/* The errors that score combines: err[0] the pooled held-out reconstruction error, err[1] the
+ * pooled one-step error (score = ln err[0] + ln err[1]), err[2] and err[3] the same two per
+ * sequence, averaged over the sequences (what bench_sparse and constrain's figures report per
+ * action, when each sequence is its own action). The fit logs them at every check (debug level). */
+int gpm_gpdm_holdout_errors(const gpm_gpdm_t *m, double err[4]) GPM_RESULT_USED;
 
 /* A 64-bit hash (FNV-1a) of what a fit's trajectory depends on apart from the iteration cap: the
  * observations, sequences, current parameters and the settings o. A checkpoint records it, and a

@@ -9,8 +9,12 @@
  * 10 min and 2 GB. Knobs: GPM_BENCH_SIZES=500,2000 the sizes, GPM_BENCH_APPROX=fitc|vfe another
  * approximation, GPM_BENCH_M the inducing points (256), GPM_BENCH_ITERS the iteration cap of the
  * held-out comparison (300, the pipeline's), GPM_BENCH_DENSE=0 no dense runs, GPM_BENCH_THREADS the
- * BLAS threads of the target fit (1; everything else runs on one), GPM_BENCH_VERBOSE=1|2 the fit's
- * log. Wall and CPU seconds, peak RSS and the load average before and after each run are printed.
+ * BLAS threads of the target fit (1; everything else runs on one), GPM_BENCH_HOLDOUT=K the held-out
+ * check interval of both fits (0: off, both run their full cap), GPM_BENCH_PATIENCE=P its patience
+ * (with a large P both fits run to the cap, their trajectory unchanged, and keep the best-scoring
+ * check), GPM_BENCH_VERBOSE=1|2 the fit's log (2: every held-out check's errors, pooled and per
+ * sequence; at N = 2,000 each sequence is its own trial, so the per-sequence means are the figures
+ * printed here). Wall and CPU seconds, peak RSS and the load average before and after each run are printed.
  * Exit status 1 when a target is missed. */
 #define _DEFAULT_SOURCE 1 /* getloadavg */
 #include <math.h>
@@ -33,7 +37,7 @@ static const char *const trials[NCLIPS] = {"16_01", "16_02", "16_03", "16_04", "
                                            "16_06", "16_07", "16_09", "16_10", "16_15"};
 static int MIND = 256, ERR_ITERS = 300, THREADS = 1, child_threads = 1;
 /* GPM_BENCH_HOLDOUT=0: both fits run their full ERR_ITERS (like for like), not the default held-out stop */
-static int HOLDOUT = -1;
+static int HOLDOUT = -1, PATIENCE = -1; /* -1: the pipeline's defaults */
 
 static double load1(void)
 {
@@ -131,6 +135,7 @@ static void run_child(gpm_clip_t **clips, int nclips, int approx, int evals, int
     if (iters > 0) {
         o.iters = iters;
         if (HOLDOUT >= 0) o.holdout_every = HOLDOUT;
+        if (PATIENCE > 0) o.holdout_patience = PATIENCE;
         t0 = gpm_wall_seconds();
         c0 = gpm_cpu_seconds();
         if (gpm_stage_fit_clips((const gpm_clip_t *const *)clips, actions, nclips, &o, &m) < 0) goto out;
@@ -190,6 +195,7 @@ int main(void)
     if ((ev = getenv("GPM_BENCH_ITERS")) && atoi(ev) > 0) ERR_ITERS = atoi(ev);
     if ((ev = getenv("GPM_BENCH_THREADS")) && atoi(ev) > 0) THREADS = atoi(ev);
     if ((ev = getenv("GPM_BENCH_HOLDOUT")) && *ev) HOLDOUT = atoi(ev);
+    if ((ev = getenv("GPM_BENCH_PATIENCE")) && atoi(ev) > 0) PATIENCE = atoi(ev);
     int want_dense = !((ev = getenv("GPM_BENCH_DENSE")) && strcmp(ev, "0") == 0);
     openblas_set_num_threads(1);
     gpm_log_set_level(!getenv("GPM_BENCH_VERBOSE") ? GPM_LOG_WARN : atoi(getenv("GPM_BENCH_VERBOSE")) > 1 ? GPM_LOG_DEBUG : GPM_LOG_INFO);

@@ -2,7 +2,8 @@
  * inducing inputs at every training input (M = N for f_O, N - S for f_D) DTC and FITC give the
  * dense objective to 1e-8 and its gradient; with fewer inducing points the whole gradient (latent
  * points, hyperparameters, both inducing sets) matches finite differences; the balanced weight and
- * several sequences are covered. */
+ * several sequences are covered; the held-out check's errors are the approximation's own, the
+ * dense ones at M = N. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -128,6 +129,83 @@ static void test_fd(void **state)
 }
 
 /* The sparse fit lowers its own objective, and a sparse problem refuses bad sizes. */
+/* The held-out check's errors (gpm_gpdm_holdout_errors, what the fit's stop scores): a sparse
+ * problem's are its own approximation's leave-one-out errors, so with M = N (no jitter) they are
+ * the dense ones, pooled and per sequence; the per-sequence means equal the brute-force ones from
+ * the exact GP's residuals; the score is ln of the pooled two; and with fewer inducing points the
+ * sparse errors are not the dense ones (the check does score the approximation). */
+static void test_holdout_errors(void **state)
+{
+    (void)state;
+    const int N = 36, D = 5, q = 3;
+    gpm_sgp_set_jitter(0.0);
+    for (int nseq = 1; nseq <= 3; nseq += 2) {
+        gpm_gpdm_t d;
+        problem(&d, N, D, q, nseq, GPM_APPROX_DENSE, 0);
+        double ed[4], sc;
+        assert_int_equal(gpm_gpdm_holdout_errors(&d, ed), 0);
+        assert_int_equal(gpm_gpdm_holdout_score(&d, &sc), 0);
+        assert_true(sc == log(ed[0]) + log(ed[1]));
+        /* brute force per sequence, from the exact GP's leave-one-out residuals */
+        gpm_kernel_t ko = {GPM_KERNEL_RBF, {d.theta[0], d.theta[1], d.theta[2], 0}};
+        gpm_kernel_t kd = {GPM_KERNEL_LIN_RBF, {d.thetad[0], d.thetad[1], d.thetad[2], d.thetad[3]}};
+        int M = N - nseq;
+        gpm_mat_t Xin, Xout;
+        assert_int_equal(gpm_mat_init(&Xin, M, q), 0);
+        assert_int_equal(gpm_mat_init(&Xout, M, q), 0);
+        int *pseq = malloc((size_t)M * sizeof *pseq), *rseq = malloc((size_t)N * sizeof *rseq);
+        for (int s = 0, t = 0; s < nseq; s++) {
+            int a = d.seq_start[s], b = s + 1 < nseq ? d.seq_start[s + 1] : N;
+            for (int i = a; i < b; i++) rseq[i] = s;
+            for (int i = a; i < b - 1; i++, t++) {
+                pseq[t] = s;
+                for (int c = 0; c < q; c++) {
+                    GPM_AT(&Xin, t, c) = GPM_AT(&d.X, i, c);
+                    GPM_AT(&Xout, t, c) = GPM_AT(&d.X, i + 1, c);
+                }
+            }
+        }
+        double ro[64], rd[64], nr[3] = {0}, dr[3] = {0}, ns[3] = {0}, ds[3] = {0}, br = 0, bs = 0;
+        assert_int_equal(gpm_gp_residuals_sq(&ko, d.theta[2], &d.X, &d.Y, NULL, ro), 0);
+        assert_int_equal(gpm_gp_residuals_sq(&kd, d.thetad[3], &Xin, &Xout, NULL, rd), 0);
+        for (int i = 0; i < N; i++) {
+            nr[rseq[i]] += ro[i];
+            for (int c = 0; c < D; c++) dr[rseq[i]] += GPM_AT(&d.Y, i, c) * GPM_AT(&d.Y, i, c);
+        }
+        for (int t = 0; t < M; t++) {
+            ns[pseq[t]] += rd[t];
+            for (int c = 0; c < q; c++) ds[pseq[t]] += (GPM_AT(&Xout, t, c) - GPM_AT(&Xin, t, c)) * (GPM_AT(&Xout, t, c) - GPM_AT(&Xin, t, c));
+        }
+        for (int s = 0; s < nseq; s++) {
+            br += nr[s] / dr[s] / nseq;
+            bs += ns[s] / ds[s] / nseq;
+        }
+        assert_true(fabs(ed[2] - br) <= 1e-12 * br && fabs(ed[3] - bs) <= 1e-12 * bs);
+        if (nseq > 1) assert_true(fabs(ed[2] - ed[0]) > 1e-6 * ed[0]); /* the mean over sequences is not the pooled ratio */
+        for (int approx = GPM_APPROX_DTC; approx <= GPM_APPROX_VFE; approx++) {
+            for (int nind = N; nind >= N / 3; nind -= N - N / 3) {
+                gpm_gpdm_t s;
+                problem(&s, N, D, q, nseq, approx, nind);
+                double es[4], worst = 0;
+                assert_int_equal(gpm_gpdm_holdout_errors(&s, es), 0);
+                for (int k = 0; k < 4; k++) worst = fmax(worst, fabs(es[k] - ed[k]) / ed[k]);
+                printf("[ INFO     ] %s, %d sequence(s), M = %d: held-out errors %.6g %.6g (per sequence %.6g %.6g), dense's %.6g %.6g "
+                       "(%.6g %.6g): worst rel %.1e\n", gpm_approx_name(approx), nseq, nind, es[0], es[1], es[2], es[3], ed[0], ed[1], ed[2],
+                       ed[3], worst);
+                if (nind == N) assert_true(worst <= 1e-8);
+                else assert_true(worst > 1e-6);
+                gpm_gpdm_destroy(&s);
+            }
+        }
+        free(pseq);
+        free(rseq);
+        gpm_mat_destroy(&Xin);
+        gpm_mat_destroy(&Xout);
+        gpm_gpdm_destroy(&d);
+    }
+    gpm_sgp_set_jitter(GPM_SGP_JITTER);
+}
+
 static void test_fit_and_errors(void **state)
 {
     (void)state;
@@ -157,6 +235,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_equals_dense),
         cmocka_unit_test(test_fd),
+        cmocka_unit_test(test_holdout_errors),
         cmocka_unit_test(test_fit_and_errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
