@@ -253,7 +253,7 @@ int main(void)
         if (iters > 0 && d.ok && s.ok) {
             double rr = s.recon_loo / d.recon_loo, ro = s.onestep_loo / d.onestep_loo;
             printf("         after the fits (at most %d iterations; dense ran %d in %.1f s CPU, %s %d in %.1f s), held-out (LOO) errors, "
-                   "mean over the 10 trials:\n"
+                   "mean over the trials:\n"
                    "           reconstruction dense %.4g %s %.4g (%.3fx), one-step dense %.4g %s %.4g (%.3fx)  [target <= 1.10x: %s]\n",
                    ERR_ITERS, d.iterations, d.fit_cpu, spn, s.iterations, s.fit_cpu, d.recon_loo, spn, s.recon_loo, rr, d.onestep_loo, spn, s.onestep_loo, ro,
                    rr > 1.10 || ro > 1.10 ? "MISSED" : "met");
