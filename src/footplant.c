@@ -15,6 +15,8 @@ void gpm_footplant_opts_init(gpm_footplant_opts_t *o)
     o->hold_speed = 0.5;
     o->edge = 0.067;
     o->reach = 0.995;
+    o->lift_speed = 0.2;
+    o->lift_edge = 0.1;
 }
 
 static double ease(double s) { return s <= 0 ? 0 : s >= 1 ? 1 : s * s * s * (10 - 15 * s + 6 * s * s); }
@@ -64,7 +66,8 @@ int gpm_footplant_apply(gpm_clip_t *c, const gpm_feet_t *f, const double *floor,
     if (!st) st = &dummy;
     memset(st, 0, sizeof *st);
     if (!(o->release >= 0 && o->release < 60) || !(o->reach > 0 && o->reach <= 1) || !(o->release_speed >= 0) ||
-        !(o->hold_speed > 0) || !(o->edge >= 0))
+        !(o->hold_speed > 0) || !(o->edge >= 0) ||
+        !(o->lift_speed > 0) || !(o->lift_edge >= 0))
         return gpm_error(GPM_EUSAGE, "foot cleanup: release %g s at %g m/s, reach %g", o->release, o->release_speed,
                          o->reach);
     const gpm_skeleton_t *s = c->skel;
@@ -76,12 +79,14 @@ int gpm_footplant_apply(gpm_clip_t *c, const gpm_feet_t *f, const double *floor,
     unsigned char *con = NULL;
     double *pts = NULL, *D = gpm_calloc((size_t)n * (size_t)nf * 3 + 1, sizeof *D);
     double *bend = gpm_calloc((size_t)n * (size_t)nf * 3 + 1, sizeof *bend);
+    double *Q = gpm_calloc((size_t)n * (size_t)nf * 3 + 1, sizeof *Q);
     double *drop = gpm_calloc((size_t)n + 1, sizeof *drop), *need = gpm_calloc((size_t)n + 1, sizeof *need);
     double *pos = gpm_malloc((size_t)s->njoints, 12 * sizeof *pos);
+    double *prevfr = gpm_malloc((size_t)s->nchan + 1, sizeof *prevfr);
     unsigned char *held = gpm_calloc((size_t)n + 1, 1);
     double *lneed = gpm_calloc((size_t)n + 1, sizeof *lneed), *lift_s = gpm_calloc((size_t)n + 1, sizeof *lift_s);
     int rc = GPM_ENOMEM;
-    if (!D || !bend || !drop || !need || !pos || !held || !lneed || !lift_s) goto done;
+    if (!D || !Q || !bend || !drop || !need || !pos || !prevfr || !held || !lneed || !lift_s) goto done;
     if ((rc = gpm_contact_track(c, f, &pts)) < 0) goto done;
     int E = (int)lround(o->release / c->frame_time);
     const double unit = gpm_contact_unit(s);
@@ -96,6 +101,8 @@ int gpm_footplant_apply(gpm_clip_t *c, const gpm_feet_t *f, const double *floor,
     {
         int ne = (int)lround(o->edge / c->frame_time);
         double thr = o->hold_speed * c->frame_time / unit; /* skeleton units per frame */
+        double lthr = o->lift_speed * c->frame_time / unit;
+        int nl = (int)lround(o->lift_edge / c->frame_time);
         for (int p = 0; p < np; p++)
             for (int t = 0; t < n;) {
                 if (!con[(size_t)t * np + p]) {
@@ -109,7 +116,16 @@ int gpm_footplant_apply(gpm_clip_t *c, const gpm_feet_t *f, const double *floor,
                 int me = (ne < (e - t) / 4 ? ne : (e - t) / 4) - 1; /* the held frame beside the
                                                                       * release moves too (central
                                                                       * differences) */
+                int ml = (nl < (e - t) / 4 ? nl : (e - t) / 4) - 1;
                 for (int u = e - 1, k = 0; e < n && u > t && k < me && pt_speed(pts, n, np, p, u) > thr; u--, k++)
+                    con[(size_t)u * np + p] = 0;
+                /* A lift-off is released where it begins: held until the point is already sliding
+                 * away, the foot jumps from rest to the blend's speed in one frame (Bandai walk ->
+                 * kick held its toe through a 2 cm slide). Released from the first of the
+                 * contact's last frames that moves faster than lift_speed and keeps doing so, the
+                 * foot leaves at the speed it had there (that clip's inner acceleration 0.76 ->
+                 * 0.72x p99; the larger part of its 1.6x was the floor envelope, see below). */
+                for (int u = e - 1, k = 0; e < n && u > t && k < ml && pt_speed(pts, n, np, p, u) > lthr; u--, k++)
                     con[(size_t)u * np + p] = 0;
                 for (int u = t, k = 0; t > 0 && u < e - 1 && k < me && pt_speed(pts, n, np, p, u) > thr; u++, k++)
                     con[(size_t)u * np + p] = 0;
@@ -118,54 +134,101 @@ int gpm_footplant_apply(gpm_clip_t *c, const gpm_feet_t *f, const double *floor,
     }
     contact = con;
 
-    /* 1. the ankle corrections D (n x nf x 3) */
+    /* 1. the ankle corrections D (n x nf x 3) and the foot rotations Q (expmaps, n x nf x 3) */
     for (int k = 0; k < nf; k++) {
         int pa = 2 * k, pt = 2 * k + 1, has_toe = f->toe[k] >= 0;
-        int mode = 0, last = -1, Ek = E; /* 0 none, 1 ankle held, 2 toe held; last: frame a contact
-                                          * ended; Ek: frames its correction eases out over */
-        double anchor[3] = {0, 0, 0}, dend[3] = {0, 0, 0};
+        int mode = 0, last = -1, Ek = E, lock = 0; /* mode: 0 none, 1 ankle held, 2 toe held; last:
+                                                   * frame a contact ended; Ek: frames its correction
+                                                   * eases out over; lock: the toe is held too */
+        double anchor[3] = {0, 0, 0}, tanchor[3] = {0, 0, 0}, dend[3] = {0, 0, 0}, qend[3] = {0, 0, 0}, Qe[9];
+        gpm_mat3_identity(Qe);
         for (int t = 0; t < n; t++) {
             int ca = contact[(size_t)t * np + pa], ct = has_toe && contact[(size_t)t * np + pt];
             int nm = ca ? 1 : ct ? 2 : 0;
-            double *d = D + ((size_t)t * nf + k) * 3;
+            double *d = D + ((size_t)t * nf + k) * 3, *q = Q + ((size_t)t * nf + k) * 3;
             const double *prevd = t > 0 ? D + ((size_t)(t - 1) * nf + k) * 3 : NULL;
+            const double *prevq = t > 0 ? Q + ((size_t)(t - 1) * nf + k) * 3 : NULL;
+            const double *A = pts + ((size_t)t * np + pa) * 3, *T = pts + ((size_t)t * np + pt) * 3;
+            double r[3], Rp[9], Rr[3];
+            for (int i = 0; i < 3; i++) r[i] = T[i] - A[i]; /* ankle -> toe (0 without a toe) */
+            if (prevq) gpm_expmap_to_mat(prevq, Rp);
+            else gpm_mat3_identity(Rp);
+            gpm_mat3_apply(Rp, r, Rr);
             /* heel rise: with both points down, holding the ankle while the foot pitches would push
              * the toe into the floor; from then on the toe is held and the heel lifts */
             if (ca && ct && mode == 2) nm = 2;
             else if (ca && ct && mode == 1 && isfinite(floor[pt])) {
-                double ht = pts[((size_t)t * np + pt) * 3 + up] + anchor[up] - pts[((size_t)t * np + pa) * 3 + up];
+                double ht = T[up] + anchor[up] - A[up];
                 if (ht < floor[pt] - 1e-9) nm = 2;
             }
-            int p = nm == 1 ? pa : pt;
-            if (nm && nm != mode) /* a new hold: the point where it is, plus the offset so far */
-                for (int i = 0; i < 3; i++) anchor[i] = pts[((size_t)t * np + p) * 3 + i] + (prevd ? prevd[i] : 0);
+            if (nm == 1) {
+                if (mode != 1) /* a new hold: the ankle where it is, plus the offset so far */
+                    for (int i = 0; i < 3; i++) anchor[i] = A[i] + (prevd ? prevd[i] : 0);
+                if (ct) {
+                    /* both points down: the foot is planted, so its toe stays too. Held by the
+                     * ankle alone, a blend that turns the foot slid the toe around it (Bandai
+                     * turn -> walk: 4-6 mm a frame, the clip's foot p95 1.55x the sources') */
+                    if (!lock) {
+                        memcpy(Qe, Rp, sizeof Qe);
+                        for (int i = 0; i < 3; i++) tanchor[i] = anchor[i] + Rr[i];
+                        lock = 1;
+                    }
+                    double er[3], w[3], Rb[9], Rq[9];
+                    gpm_mat3_apply(Qe, r, er);
+                    for (int i = 0; i < 3; i++) w[i] = tanchor[i] - anchor[i];
+                    gpm_rot_between(er, w, Rb);
+                    gpm_mat3_mul(Rb, Qe, Rq);
+                    gpm_mat_to_expmap(Rq, q);
+                } else {
+                    lock = 0;
+                    if (prevq) memcpy(q, prevq, 3 * sizeof *q);
+                }
+                for (int i = 0; i < 3; i++) d[i] = anchor[i] - A[i];
+            } else if (nm == 2) {
+                /* the toe where it is, plus the offset so far (where it was held already, if so) */
+                if (mode != 2 && !lock)
+                    for (int i = 0; i < 3; i++) tanchor[i] = A[i] + (prevd ? prevd[i] : 0) + Rr[i];
+                lock = 0;
+                if (prevq) memcpy(q, prevq, 3 * sizeof *q);
+                for (int i = 0; i < 3; i++) d[i] = tanchor[i] - Rr[i] - A[i];
+            } else {
+                lock = 0;
+                if (last >= 0 && t - last < Ek) {
+                    double w = 1 - ease((double)(t - last) / Ek);
+                    for (int i = 0; i < 3; i++) {
+                        d[i] = w * dend[i];
+                        q[i] = w * qend[i];
+                    }
+                }
+            }
             if (nm) {
-                for (int i = 0; i < 3; i++) d[i] = anchor[i] - pts[((size_t)t * np + p) * 3 + i];
                 held[t] = 1;
                 if (hold) hold[(size_t)t * nf + k] = (unsigned char)nm;
-            } else if (last >= 0 && t - last < Ek) {
-                double w = 1 - ease((double)(t - last) / Ek);
-                for (int i = 0; i < 3; i++) d[i] = w * dend[i];
             }
             mode = nm;
             /* no contact point below its floor */
-            double lift = 0;
-            for (int q = 0; q < 2; q++) {
-                int pp = 2 * k + q;
-                if (q == 1 && !has_toe) continue;
+            double lift = 0, Rq[9], rq[3];
+            gpm_expmap_to_mat(q, Rq);
+            gpm_mat3_apply(Rq, r, rq);
+            for (int p2 = 0; p2 < 2; p2++) {
+                int pp = 2 * k + p2;
+                if (p2 == 1 && !has_toe) continue;
                 if (!isfinite(floor[pp])) continue;
-                double hgt = pts[((size_t)t * np + pp) * 3 + up] + d[up];
+                double hgt = A[up] + d[up] + (p2 ? rq[up] : 0);
                 if (floor[pp] - hgt > lift) lift = floor[pp] - hgt;
             }
             if (nm) {
                 d[up] += lift;
                 memcpy(dend, d, sizeof dend);
+                memcpy(qend, q, sizeof qend);
                 last = t;
                 /* A large correction eases out over longer than `release`, so the foot returns
                  * at most o->release_speed (the quintic's peak speed is 1.875 x the mean): a
                  * 5 cm correction released in 0.2 s swung the knee at 2x the sources' p99
-                 * acceleration on Bandai turn -> run. */
-                double len = sqrt(dend[0] * dend[0] + dend[1] * dend[1] + dend[2] * dend[2]) * unit;
+                 * acceleration on Bandai turn -> run. The toe's share of a rotation counts. */
+                double len = (sqrt(dend[0] * dend[0] + dend[1] * dend[1] + dend[2] * dend[2]) +
+                              sqrt(qend[0] * qend[0] + qend[1] * qend[1] + qend[2] * qend[2]) *
+                                  sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2])) * unit;
                 Ek = E;
                 if (o->release_speed > 0 && 1.875 * len / o->release_speed > Ek * c->frame_time)
                     Ek = (int)ceil(1.875 * len / o->release_speed / c->frame_time);
@@ -179,9 +242,23 @@ int gpm_footplant_apply(gpm_clip_t *c, const gpm_feet_t *f, const double *floor,
          * (Bandai turn -> run). The envelope stays inside the swing: a held foot is not moved. */
         for (int t = 0; t < n; t++) {
             if (!(lneed[t] > 0)) continue;
+            /* Towards a hold the envelope falls to zero at the held frame: cut off there, a foot
+             * that sinks as it lifts off (a blend dragging it down) was raised 1.7 cm in the first
+             * frame after its hold, and the knee took it (Bandai walk -> kick, 1.9x p99). */
+            int wb = E + 1, wa = E + 1;
+            for (int u = t - 1; u >= 0 && u > t - E - 1; u--)
+                if (held_k(contact, np, k, has_toe, u)) {
+                    wb = t - u;
+                    break;
+                }
+            for (int u = t + 1; u < n && u < t + E + 1; u++)
+                if (held_k(contact, np, k, has_toe, u)) {
+                    wa = u - t;
+                    break;
+                }
             for (int u = t - E; u <= t + E; u++) {
                 if (u < 0 || u >= n || held_k(contact, np, k, has_toe, u)) continue;
-                double v = lneed[t] * (E > 0 ? 1 - ease(fabs((double)(u - t)) / (E + 1)) : 1);
+                double v = lneed[t] * (E > 0 ? 1 - ease(fabs((double)(u - t)) / (u < t ? wb : wa)) : 1);
                 if (v > lift_s[u]) lift_s[u] = v;
             }
         }
@@ -265,8 +342,19 @@ int gpm_footplant_apply(gpm_clip_t *c, const gpm_feet_t *f, const double *floor,
             if (drop[t] > st->max_root_drop) st->max_root_drop = drop[t];
         }
         for (int k = 0; k < nf; k++) {
-            const double *d = D + ((size_t)t * nf + k) * 3;
-            if (d[0] == 0 && d[1] == 0 && d[2] == 0 && drop[t] == 0) continue;
+            const double *d = D + ((size_t)t * nf + k) * 3, *q = Q + ((size_t)t * nf + k) * 3;
+            int turn = q[0] != 0 || q[1] != 0 || q[2] != 0;
+            if (d[0] == 0 && d[1] == 0 && d[2] == 0 && drop[t] == 0 && !turn) continue;
+            if (turn) { /* the foot's world rotation turned by q; the IK below keeps it */
+                double Rq[9], G[9], Kt[9], L[9];
+                gpm_skeleton_fk(s, fr, pos, rot);
+                gpm_expmap_to_mat(q, Rq);
+                gpm_mat3_mul(Rq, rot + 9 * f->ankle[k], G);
+                gpm_mat3_transpose(rot + 9 * f->knee[k], Kt);
+                gpm_mat3_mul(Kt, G, L);
+                memcpy(prevfr, fr, (size_t)s->nchan * sizeof *prevfr);
+                gpm_joint_set_local_rotation(&s->joints[f->ankle[k]], L, prevfr, fr);
+            }
             double target[3];
             for (int i = 0; i < 3; i++) target[i] = pts[((size_t)t * np + 2 * k) * 3 + i] + d[i];
             gpm_leg_t leg = {f->hip[k], f->knee[k], f->ankle[k]};
@@ -285,10 +373,12 @@ done:
     free(con);
     free(pts);
     free(D);
+    free(Q);
     free(bend);
     free(drop);
     free(need);
     free(pos);
+    free(prevfr);
     free(held);
     free(lneed);
     free(lift_s);

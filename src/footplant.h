@@ -7,14 +7,20 @@
  *    lifted), or when holding the ankle of a pitching foot would push a toe that is also in
  *    contact into the floor (heel rise), the foot is moved so the toe stays at its anchor. An anchor is where the point is
  *    when that mode starts, plus the offset the foot had in the frame before, so the correction
- *    is continuous; a foot planted at the first contact frame stays exactly there.
+ *    is continuous; a foot planted at the first contact frame stays exactly there. While both
+ *    points are in contact the toe is held too (the foot turned about the held ankle, and that
+ *    turn kept through a heel rise and eased out with the release), so a blend that turns the
+ *    foot does not slide its toe.
+ *  - a lift-off is released where it starts: in the last `lift_edge` seconds of a contact, from
+ *    the first frame on that moves faster than `lift_speed` to the contact's end.
  *  - in the first and last `edge` seconds of a contact (less the frame beside them, and at most a
  *    quarter of a short contact; not at an end the clip cuts) a point faster than `hold_speed` is
  *    not held: touch-down and lift-off move by nature, and eval leaves those frames out too.
  *  - after a contact ends the correction eases back to zero over `release` seconds (quintic), or
  *    longer where it would return faster than `release_speed`.
  *  - the foot is raised wherever a contact point would go below its floor (out of contact: by a
- *    smooth upper envelope over `release` of what each frame needs).
+ *    smooth upper envelope over `release` of what each frame needs, falling to zero at a held
+ *    frame next to it, so a foot that sinks as it lifts off is raised smoothly from its hold).
  * The root is lowered, by a smooth upper envelope over `release` of what each frame needs, so
  * that each leg reaches its target within `reach` of its full length; then two-link IK
  * (legik.h) puts each ankle on its target and keeps the foot's world orientation. */
@@ -31,6 +37,11 @@ typedef struct {
     double hold_speed; /* m/s: in the first and last `edge` seconds of a contact a point moving
                         * faster is not held (touch-down, lift-off) [0.5] */
     double edge;       /* seconds [0.067] */
+    double lift_speed; /* m/s: in the last `lift_edge` seconds of a contact (at most a quarter of
+                        * it; not at an end the clip cuts) the point is released from the first
+                        * frame on that is faster and stays so to the contact's end: a lift-off
+                        * leaves at the speed it starts with [0.2] */
+    double lift_edge;  /* seconds [0.1] */
 } gpm_footplant_opts_t;
 
 typedef struct {

@@ -263,6 +263,90 @@ static void test_footplant_holds_through_blend(void **state)
     gpm_clip_destroy(c);
 }
 
+/* Largest second difference (skeleton units per frame^2) of a point's world track over [a, b]. */
+static double track_acc(const double *pts, int np, int p, int a, int b)
+{
+    double worst = 0;
+    for (int t = a + 1; t < b; t++) {
+        double d2 = 0;
+        for (int i = 0; i < 3; i++) {
+            double v = pts[((t + 1) * np + p) * 3 + i] - 2 * pts[(t * np + p) * 3 + i] + pts[((t - 1) * np + p) * 3 + i];
+            d2 += v * v;
+        }
+        worst = fmax(worst, sqrt(d2));
+    }
+    return worst;
+}
+
+/* A lift-off that a blend drags down: from the last frame of one foot's contact the whole figure
+ * sinks 12 cm over 5 frames, so the foot goes 4 cm below the floor as it leaves it (Bandai walk ->
+ * kick). The cleanup must raise it without a pop: the correction's own acceleration across the
+ * lift-off stays below the clean walk's largest foot acceleration (1.05 against 1.95 cm/frame^2;
+ * before the fix 2.58: the envelope that raised the swinging foot started at nearly its full
+ * height in the first frame after the hold). The other foot, planted meanwhile, holds within 1 mm and no contact point goes
+ * below its floor. */
+static void test_footplant_liftoff_smooth(void **state)
+{
+    (void)state;
+    gpm_clip_t *c = fx_synth(GPM_SYNTH_WALK, 3.0, 5);
+    const gpm_skeleton_t *s = c->skel;
+    gpm_feet_t f;
+    gpm_contact_opts_t co;
+    gpm_footplant_opts_t fo;
+    gpm_contact_opts_init(&co);
+    gpm_footplant_opts_init(&fo);
+    assert_int_equal(gpm_feet_find(s, NULL, &f), 2);
+    int n = c->nframes, np = f.npoints, up = s->up;
+    double *pts = NULL, *raw = NULL, floor[4] = {INFINITY, INFINITY, INFINITY, INFINITY};
+    unsigned char *con = malloc((size_t)n * np), *hold = malloc((size_t)n * f.nfeet);
+    assert_int_equal(gpm_contact_track(c, &f, &pts), 0);
+    gpm_contact_floor_add(pts, n, np, up, &co, floor);
+    assert_int_equal(gpm_contact_detect(pts, n, np, c->frame_time, 0.01, up, floor, &co, con), 0);
+    /* the clean walk's largest foot acceleration, and the left foot's first lift-off after half a
+     * second: its last frame with a point in contact */
+    double clean = fmax(track_acc(pts, np, 0, 0, n - 1), track_acc(pts, np, 1, 0, n - 1));
+    int te = -1;
+    for (int t = 15; t + 15 < n && te < 0; t++)
+        if ((con[t * np] || con[t * np + 1]) && !con[(t + 1) * np] && !con[(t + 1) * np + 1]) te = t;
+    assert_true(te > 0);
+    free(pts);
+    int hips = gpm_skeleton_find(s, "Hips");
+    for (int t = te; t < n; t++) {
+        double u = (t - te) / 5.0, w = u >= 1 ? 1 : u * u * (3 - 2 * u);
+        c->data[(size_t)t * s->nchan + s->joints[hips].chan0 + 1] -= 12 * w;
+    }
+    double sunk = 0;
+    assert_int_equal(gpm_contact_track(c, &f, &raw), 0);
+    for (int t = te + 1; t < te + 10; t++)
+        for (int q = 0; q < 2; q++) sunk = fmax(sunk, floor[q] - raw[(t * np + q) * 3 + up]);
+    assert_true(sunk > 2); /* the swinging foot goes below its floor before the cleanup */
+    assert_int_equal(gpm_footplant_apply(c, &f, floor, con, &fo, hold, NULL), 0);
+    assert_int_equal(gpm_contact_track(c, &f, &pts), 0);
+    for (int k = 0; k < n * np * 3; k++) raw[k] = pts[k] - raw[k]; /* the correction */
+    double pop = fmax(track_acc(raw, np, 0, te - 3, te + 10), track_acc(raw, np, 1, te - 3, te + 10));
+    double worst = 0, sink = 0, anchor[3] = {0, 0, 0};
+    for (int t = 0, mode = 0; t < n; t++) {
+        int nm = hold[t * f.nfeet + 1], p = 2 + (nm == 2); /* the right foot */
+        if (nm && nm != mode) memcpy(anchor, pts + (t * np + p) * 3, sizeof anchor);
+        if (nm)
+            for (int i = 0; i < 3; i++) worst = fmax(worst, fabs(pts[(t * np + p) * 3 + i] - anchor[i]));
+        mode = nm;
+        for (int q = 0; q < np; q++)
+            if (con[t * np + q]) sink = fmax(sink, floor[q] - pts[(t * np + q) * 3 + up]);
+    }
+    printf("# lift-off sinking %.1f cm: the correction's acceleration across it %.3f cm/frame^2 (the clean walk's "
+           "largest foot acceleration %.3f), planted foot within %.4f mm, deepest contact %.4f mm below floor\n",
+           sunk, pop, clean, 10 * worst, 10 * sink);
+    assert_true(pop < clean);
+    assert_true(worst < 0.1); /* 1 mm in centimetres */
+    assert_true(sink < 0.01);
+    free(hold);
+    free(pts);
+    free(raw);
+    free(con);
+    gpm_clip_destroy(c);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -271,6 +355,7 @@ int main(void)
         cmocka_unit_test(test_leg_ik_reaches),
         cmocka_unit_test(test_leg_ik_straight_knee_bends_as_told),
         cmocka_unit_test(test_footplant_holds_through_blend),
+        cmocka_unit_test(test_footplant_liftoff_smooth),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
