@@ -3,6 +3,7 @@
 # ../shared/mocap, each transition method with and without the foot cleanup, with the figures of
 # `gpmgm eval MODEL -d CLIPS` (the clips as written), as the README's table.
 #   sh scripts/compare_methods.sh [build/gpmgm] [OUTDIR] [SET...]
+#   (GRAPHS=0: without the paper's-graph table; ACCEL="0 1": gpmgm also at those --w-accel values)
 # Sets: cmu16 (CMU 16_15 walk + 16_01, 16_02 jump cut to the jump and a little standing, by
 # annotations.tsv), bandai2 (Bandai ds2 walk + run), bandai1 (Bandai ds1 walk 001 + kick; walk 002
 # has another skeleton),
@@ -71,6 +72,20 @@ for s in $sets; do
         row "$s" "$method --no-foot-fix" "$out.xml" "$out-raw" ""
     done
 done
+# Plausibility against the blend duration (ACCEL="W ..." runs them; off by default): gpmgm with
+# the non-default --w-accel W on ACCEL_SETS (default: the sets above), same fit, so the method stays
+# and only the chosen durations move; each row beside the default's.
+if [ -n "${ACCEL:-}" ]; then
+    printf '\n| set | gpmgm --w-accel | clips ok | plausibility all / 3-dof / 1-dof | seam jump | seam / inner acc | inner vel | foot p95 ratio | floor mm | least lead s | blend s | graph .. export s |\n'
+    printf '| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n'
+    for s in ${ACCEL_SETS:-$sets}; do
+        for w in $ACCEL; do
+            acc=$O/$s-accel$w
+            own=$(stages "$s" gpmgm "$O/$s-projected.xml" "$acc" --w-accel "$w")
+            row "$s" "$w" "$acc.xml" "$acc-clips" "$own"
+        done
+    done
+fi
 # The paper's graph beside today's (GRAPHS=0 skips): gpmgm with --graph free|candidate and
 # --decode poses|fo, each clip set with the foot cleanup, on the same sets.
 [ "${GRAPHS:-1}" = 0 ] && exit 0
