@@ -180,6 +180,23 @@ static void test_leg_ik_straight_knee_bends_as_told(void **state)
     gpm_clip_destroy(c);
 }
 
+/* The clean synth walk both cleanup tests start from (3 s, seed 5): its feet, floor, contacts
+ * (*con, nframes x npoints) and contact points' track (*pts); free both. */
+static gpm_clip_t *walk_contacts(gpm_feet_t *f, double floor[4], unsigned char **con, double **pts)
+{
+    gpm_clip_t *c = fx_synth(GPM_SYNTH_WALK, 3.0, 5);
+    gpm_contact_opts_t co;
+    gpm_contact_opts_init(&co);
+    assert_int_equal(gpm_feet_find(c->skel, NULL, f), 2);
+    int n = c->nframes, np = f->npoints;
+    for (int p = 0; p < 4; p++) floor[p] = INFINITY;
+    *con = malloc((size_t)n * np);
+    assert_int_equal(gpm_contact_track(c, f, pts), 0);
+    gpm_contact_floor_add(*pts, n, np, c->skel->up, &co, floor);
+    assert_int_equal(gpm_contact_detect(*pts, n, np, c->frame_time, 0.01, c->skel->up, floor, &co, *con), 0);
+    return c;
+}
+
 /* A planted foot through a constructed blend: the walk with its root pushed 12 cm sideways and
  * 3 cm down over one second, as a blend between two takes whose trajectories differ would; the
  * contacts come from the clean walk. After the cleanup every held point stays where its hold
@@ -187,20 +204,14 @@ static void test_leg_ik_straight_knee_bends_as_told(void **state)
 static void test_footplant_holds_through_blend(void **state)
 {
     (void)state;
-    gpm_clip_t *c = fx_synth(GPM_SYNTH_WALK, 3.0, 5);
-    const gpm_skeleton_t *s = c->skel;
     gpm_feet_t f;
-    gpm_contact_opts_t co;
     gpm_footplant_opts_t fo;
-    gpm_contact_opts_init(&co);
     gpm_footplant_opts_init(&fo);
-    assert_int_equal(gpm_feet_find(s, NULL, &f), 2);
+    double *pts = NULL, floor[4];
+    unsigned char *con = NULL;
+    gpm_clip_t *c = walk_contacts(&f, floor, &con, &pts);
+    const gpm_skeleton_t *s = c->skel;
     int n = c->nframes, np = f.npoints;
-    double *pts = NULL, floor[4] = {INFINITY, INFINITY, INFINITY, INFINITY};
-    unsigned char *con = malloc((size_t)n * np);
-    assert_int_equal(gpm_contact_track(c, &f, &pts), 0);
-    gpm_contact_floor_add(pts, n, np, s->up, &co, floor);
-    assert_int_equal(gpm_contact_detect(pts, n, np, c->frame_time, 0.01, s->up, floor, &co, con), 0);
     int held = 0;
     for (int k = 0; k < n * np; k++) held += con[k];
     assert_true(held > n); /* the walk plants each foot for a good part of its cycle */
@@ -283,25 +294,20 @@ static double track_acc(const double *pts, int np, int p, int a, int b)
  * kick). The cleanup must raise it without a pop: the correction's own acceleration across the
  * lift-off stays below the clean walk's largest foot acceleration (1.05 against 1.95 cm/frame^2;
  * before the fix 2.58: the envelope that raised the swinging foot started at nearly its full
- * height in the first frame after the hold). The other foot, planted meanwhile, holds within 1 mm and no contact point goes
- * below its floor. */
+ * height in the first frame after the hold). The other foot, planted meanwhile, holds within
+ * 1 mm and no contact point goes below its floor. */
 static void test_footplant_liftoff_smooth(void **state)
 {
     (void)state;
-    gpm_clip_t *c = fx_synth(GPM_SYNTH_WALK, 3.0, 5);
-    const gpm_skeleton_t *s = c->skel;
     gpm_feet_t f;
-    gpm_contact_opts_t co;
     gpm_footplant_opts_t fo;
-    gpm_contact_opts_init(&co);
     gpm_footplant_opts_init(&fo);
-    assert_int_equal(gpm_feet_find(s, NULL, &f), 2);
+    double *pts = NULL, *raw = NULL, floor[4];
+    unsigned char *con = NULL;
+    gpm_clip_t *c = walk_contacts(&f, floor, &con, &pts);
+    const gpm_skeleton_t *s = c->skel;
     int n = c->nframes, np = f.npoints, up = s->up;
-    double *pts = NULL, *raw = NULL, floor[4] = {INFINITY, INFINITY, INFINITY, INFINITY};
-    unsigned char *con = malloc((size_t)n * np), *hold = malloc((size_t)n * f.nfeet);
-    assert_int_equal(gpm_contact_track(c, &f, &pts), 0);
-    gpm_contact_floor_add(pts, n, np, up, &co, floor);
-    assert_int_equal(gpm_contact_detect(pts, n, np, c->frame_time, 0.01, up, floor, &co, con), 0);
+    unsigned char *hold = malloc((size_t)n * f.nfeet);
     /* the clean walk's largest foot acceleration, and the left foot's first lift-off after half a
      * second: its last frame with a point in contact */
     double clean = fmax(track_acc(pts, np, 0, 0, n - 1), track_acc(pts, np, 1, 0, n - 1));
