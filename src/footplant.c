@@ -15,8 +15,6 @@ void gpm_footplant_opts_init(gpm_footplant_opts_t *o)
     o->hold_speed = 0.5;
     o->edge = 0.067;
     o->reach = 0.995;
-    o->lift_speed = 0.2;
-    o->lift_edge = 0.1;
 }
 
 static double ease(double s) { return s <= 0 ? 0 : s >= 1 ? 1 : s * s * s * (10 - 15 * s + 6 * s * s); }
@@ -66,8 +64,7 @@ int gpm_footplant_apply(gpm_clip_t *c, const gpm_feet_t *f, const double *floor,
     if (!st) st = &dummy;
     memset(st, 0, sizeof *st);
     if (!(o->release >= 0 && o->release < 60) || !(o->reach > 0 && o->reach <= 1) || !(o->release_speed >= 0) ||
-        !(o->hold_speed > 0) || !(o->edge >= 0) ||
-        !(o->lift_speed > 0) || !(o->lift_edge >= 0))
+        !(o->hold_speed > 0) || !(o->edge >= 0))
         return gpm_error(GPM_EUSAGE, "foot cleanup: release %g s at %g m/s, reach %g", o->release, o->release_speed,
                          o->reach);
     const gpm_skeleton_t *s = c->skel;
@@ -101,8 +98,6 @@ int gpm_footplant_apply(gpm_clip_t *c, const gpm_feet_t *f, const double *floor,
     {
         int ne = (int)lround(o->edge / c->frame_time);
         double thr = o->hold_speed * c->frame_time / unit; /* skeleton units per frame */
-        double lthr = o->lift_speed * c->frame_time / unit;
-        int nl = (int)lround(o->lift_edge / c->frame_time);
         for (int p = 0; p < np; p++)
             for (int t = 0; t < n;) {
                 if (!con[(size_t)t * np + p]) {
@@ -116,16 +111,7 @@ int gpm_footplant_apply(gpm_clip_t *c, const gpm_feet_t *f, const double *floor,
                 int me = (ne < (e - t) / 4 ? ne : (e - t) / 4) - 1; /* the held frame beside the
                                                                       * release moves too (central
                                                                       * differences) */
-                int ml = (nl < (e - t) / 4 ? nl : (e - t) / 4) - 1;
                 for (int u = e - 1, k = 0; e < n && u > t && k < me && pt_speed(pts, n, np, p, u) > thr; u--, k++)
-                    con[(size_t)u * np + p] = 0;
-                /* A lift-off is released where it begins: held until the point is already sliding
-                 * away, the foot jumps from rest to the blend's speed in one frame (Bandai walk ->
-                 * kick held its toe through a 2 cm slide). Released from the first of the
-                 * contact's last frames that moves faster than lift_speed and keeps doing so, the
-                 * foot leaves at the speed it had there (that clip's inner acceleration 0.76 ->
-                 * 0.72x p99; the larger part of its 1.6x was the floor envelope, see below). */
-                for (int u = e - 1, k = 0; e < n && u > t && k < ml && pt_speed(pts, n, np, p, u) > lthr; u--, k++)
                     con[(size_t)u * np + p] = 0;
                 for (int u = t, k = 0; t > 0 && u < e - 1 && k < me && pt_speed(pts, n, np, p, u) > thr; u++, k++)
                     con[(size_t)u * np + p] = 0;

@@ -11,8 +11,6 @@
  *    points are in contact the toe is held too (the foot turned about the held ankle, and that
  *    turn kept through a heel rise and eased out with the release), so a blend that turns the
  *    foot does not slide its toe.
- *  - a lift-off is released where it starts: in the last `lift_edge` seconds of a contact, from
- *    the first frame on that moves faster than `lift_speed` to the contact's end.
  *  - in the first and last `edge` seconds of a contact (less the frame beside them, and at most a
  *    quarter of a short contact; not at an end the clip cuts) a point faster than `hold_speed` is
  *    not held: touch-down and lift-off move by nature, and eval leaves those frames out too.
@@ -37,11 +35,6 @@ typedef struct {
     double hold_speed; /* m/s: in the first and last `edge` seconds of a contact a point moving
                         * faster is not held (touch-down, lift-off) [0.5] */
     double edge;       /* seconds [0.067] */
-    double lift_speed; /* m/s: in the last `lift_edge` seconds of a contact (at most a quarter of
-                        * it; not at an end the clip cuts) the point is released from the first
-                        * frame on that is faster and stays so to the contact's end: a lift-off
-                        * leaves at the speed it starts with [0.2] */
-    double lift_edge;  /* seconds [0.1] */
 } gpm_footplant_opts_t;
 
 typedef struct {

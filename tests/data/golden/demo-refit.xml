@@ -1,8 +1,8 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<gpmgm-model version="1" stage="refit">
+<gpmgm-model version="2" stage="refit">
   <fit objective-start="43323.35185372915" objective-end="-43173.54013522913" iterations="80" seed="1">
-    <command>/work/main/build/gpmgm fit --actions /tmp/gpmgm-cli.jNxYPw/golden-demo/actions.txt -S 15 --max-per-pair 2 --k-nearest 6 --loops --iters 100 -o /tmp/gpmgm-cli.jNxYPw/golden-demo/pipeline/fit.xml</command>
-    <tool-version>40d9f02-dirty</tool-version>
+    <command>/work/main/build/gpmgm fit --actions /tmp/gpmgm-cli.PTSHuU/golden-demo/actions.txt -S 15 --max-per-pair 2 --k-nearest 6 --loops --iters 100 -o /tmp/gpmgm-cli.PTSHuU/golden-demo/pipeline/fit.xml</command>
+    <tool-version>0fdb67c-dirty</tool-version>
   </fit>
   <skeleton joints="26" unit-m="0.01" up="1" source="bvh">
     <joint name="Hips" parent="-1" end-site="0" euler="bvh">

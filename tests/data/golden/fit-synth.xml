@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<gpmgm-model version="1" stage="fit">
+<gpmgm-model version="2" stage="fit">
   <fit objective-start="27871.315773946502" objective-end="-5659.070310818599" iterations="20" seed="1"/>
   <skeleton joints="26" unit-m="0.01" up="1" source="bvh">
     <joint name="Hips" parent="-1" end-site="0" euler="bvh">
