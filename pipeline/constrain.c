@@ -16,6 +16,7 @@
 #include "constrain.h"
 
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -215,6 +216,46 @@ int gpm_constrain_criterion(const gpm_model_t *m, int npairs, const int (*pairs)
     return 0;
 }
 
+int gpm_constrain_reach(const gpm_model_t *m, int npairs, const int (*pairs)[2], const gpm_particles_result_t *before,
+                        const gpm_particles_result_t *after, gpm_constrain_reach_t *out)
+{
+    int sa[4096], joined[GPM_PARTICLES_MAX_ACTIONS][GPM_PARTICLES_MAX_ACTIONS] = {{0}};
+    char labels[GPM_PARTICLES_MAX_ACTIONS][64];
+    memset(out, 0, sizeof *out);
+    if (m->nseq > 4096) return gpm_error(GPM_EDATA, "the model has more than 4096 sequences");
+    int A = gpm_model_actions(m, labels, sa);
+    if (A < 0) return A;
+    if (before->nactions != A || after->nactions != A)
+        return gpm_error(GPM_EUSAGE, "reach: particle results of %d and %d actions, the model has %d", before->nactions,
+                         after->nactions, A);
+    for (int k = 0; k < npairs; k++) {
+        int act[2];
+        for (int e = 0; e < 2; e++) {
+            int s = gpm_model_row_seq(m, pairs[k][e], NULL);
+            if (s < 0) return gpm_error(GPM_EUSAGE, "reach: pair row %d is in no sequence", pairs[k][e] + 1);
+            act[e] = sa[s];
+        }
+        if (act[0] != act[1]) joined[act[0] < act[1] ? act[0] : act[1]][act[0] < act[1] ? act[1] : act[0]] = 1;
+    }
+    out->margin = INFINITY;
+    for (int a = 0; a < A; a++)
+        for (int b = a + 1; b < A; b++) {
+            if (!joined[a][b]) continue;
+            int k = out->napairs++;
+            out->a[k] = a;
+            out->b[k] = b;
+            out->before_ab[k] = before->reached[a][b];
+            out->before_ba[k] = before->reached[b][a];
+            out->after_ab[k] = after->reached[a][b];
+            out->after_ba[k] = after->reached[b][a];
+            double d = 0.5 * (out->after_ab[k] + out->after_ba[k]) - 0.5 * (out->before_ab[k] + out->before_ba[k]);
+            if (d < out->margin) out->margin = d;
+        }
+    /* no pair of actions joined: nothing to reach, so nothing is higher */
+    out->met = out->napairs > 0 && out->margin > 0;
+    return 0;
+}
+
 /* The state a refit changes, to try several weights from the same start. */
 typedef struct {
     gpm_mat_t X;
@@ -297,19 +338,135 @@ done:
     return rc;
 }
 
-static void log_criterion(double weight, const gpm_constrain_criterion_t *c)
+/* snprintf at buf + *len, *len kept below n (a truncated message stays a message) */
+static void GPM_FORMAT(4, 5) append(char *buf, size_t n, size_t *len, const char *fmt, ...)
 {
-    gpm_log(GPM_LOG_INFO, "[gpmgm constrain] weight %g: pair latent/pose distance ratio %.3g (criterion <= %.3g), "
-            "reconstruction x%.3f, one-step x%.3f (<= x%.2f; held out x%.3f, x%.3f): %s", weight, c->pair_ratio_max,
-            GPM_CONSTRAIN_PAIR_RATIO, c->recon_growth_max, c->onestep_growth_max, GPM_CONSTRAIN_GROWTH, c->recon_loo_growth_max,
-            c->onestep_loo_growth_max, c->met ? "met" : "not met");
+    va_list ap;
+    if (*len + 1 >= n) return;
+    va_start(ap, fmt);
+    int w = vsnprintf(buf + *len, n - *len, fmt, ap);
+    va_end(ap);
+    if (w > 0) *len = *len + (size_t)w < n ? *len + (size_t)w : n - 1;
 }
 
-int gpm_stage_constrain(gpm_model_t *m, const gpm_pipeline_opts_t *o)
+/* Append one weight's figures to buf (size n, used *len): the per-weight line of -v and of the
+ * summary the search ends with. */
+static void put_try(char *buf, size_t n, size_t *len, const gpm_constrain_try_t *t, char (*labels)[64])
+{
+    const gpm_constrain_criterion_t *c = &t->crit;
+    const gpm_constrain_reach_t *r = &t->reach;
+    append(buf, n, len, "weight %g: (a) %.3g, (b) x%.3f / x%.3f (held out x%.3f / x%.3f): (a) and (b) %s", t->weight,
+           c->pair_ratio_max, c->recon_growth_max, c->onestep_growth_max, c->recon_loo_growth_max, c->onestep_loo_growth_max,
+           c->met ? "met" : "not met");
+    for (int k = 0; t->reach_measured && k < r->napairs; k++) {
+        const char *a = labels[r->a[k]], *b = labels[r->b[k]];
+        append(buf, n, len, "; (c) %s -> %s %.1f%%, %s -> %s %.1f%%, between them %.1f%% against the fit's %.1f%%", a, b,
+               100 * r->after_ab[k], b, a, 100 * r->after_ba[k], 50 * (r->after_ab[k] + r->after_ba[k]),
+               50 * (r->before_ab[k] + r->before_ba[k]));
+    }
+    if (t->reach_measured) append(buf, n, len, ": (c) %s", r->met ? "met" : "not met");
+}
+
+/* The search of --constrain-weight auto: the fit's reachability and the unconstrained refit's
+ * figures to compare with, then each weight from the same start until one meets (a), (b), (c). */
+static int search(gpm_model_t *m, const gpm_pipeline_opts_t *o, const int *starts, const gpm_gpdm_llr_t *llr, int npairs,
+                  const int (*cp)[2], const double *ladder, int nl, const gpm_particles_opts_t *po, gpm_constrain_search_t *out)
+{
+    state_t start = {GPM_MAT_INIT, NULL, {0}, {0}}, best = {GPM_MAT_INIT, NULL, {0}, {0}};
+    gpm_constrain_figures_t before, after;
+    gpm_constrain_criterion_t c;
+    gpm_constrain_reach_t fit_reach;
+    gpm_particles_result_t *pr = gpm_malloc(2, sizeof *pr); /* the fit's, a weight's: 2 KB each */
+    char labels[GPM_PARTICLES_MAX_ACTIONS][64];
+    int rc, level = GPM_LOG_WARN, have_best = 0;
+    memset(out, 0, sizeof *out);
+    out->chosen = -1;
+    if (!pr) return GPM_ENOMEM;
+    if (nl > GPM_CONSTRAIN_LADDER_MAX) { rc = gpm_error(GPM_EUSAGE, "constrain: %d weights, at most %d", nl, GPM_CONSTRAIN_LADDER_MAX); goto done; }
+    if ((rc = gpm_model_actions(m, labels, NULL)) < 0) goto done;
+    if ((rc = state_save(m, &start)) < 0) goto done;
+    if ((rc = gpm_particles_run(m, po, &pr[0])) < 0) goto done;
+    /* the fit against itself: its reachability in the report's layout */
+    if ((rc = gpm_constrain_reach(m, npairs, cp, &pr[0], &pr[0], &fit_reach)) < 0) goto done;
+    for (int k = 0; k < fit_reach.napairs; k++)
+        gpm_log(GPM_LOG_INFO, "[gpmgm constrain] the fit: %s -> %s %.1f%%, %s -> %s %.1f%% of %d particles in %d steps (seed %lu)",
+                labels[fit_reach.a[k]], labels[fit_reach.b[k]], 100 * fit_reach.before_ab[k], labels[fit_reach.b[k]],
+                labels[fit_reach.a[k]], 100 * fit_reach.before_ba[k], pr[0].n, pr[0].steps, po->seed);
+    if ((rc = refit_once(m, o, starts, llr, 0, cp, 0)) < 0 || (rc = gpm_constrain_figures(m, npairs, cp, &before)) < 0) goto done;
+    if ((rc = gpm_constrain_criterion(m, npairs, cp, &before, &before, &c)) < 0) goto done;
+    double ratio0 = c.pair_ratio_max;
+    gpm_log(GPM_LOG_INFO, "[gpmgm constrain] unconstrained refit: pair latent/pose distance ratio %.3g", ratio0);
+    for (int k = 0; k < nl && out->chosen < 0; k++) {
+        gpm_constrain_try_t *t = &out->tries[out->ntries++];
+        t->weight = ladder[k];
+        state_load(m, &start);
+        if ((rc = refit_once(m, o, starts, llr, npairs, cp, ladder[k])) < 0) goto done;
+        if ((rc = gpm_constrain_figures(m, npairs, cp, &after)) < 0 || (rc = gpm_constrain_criterion(m, npairs, cp, &before, &after, &t->crit)) < 0)
+            goto done;
+        if (t->crit.met) {
+            if ((rc = gpm_particles_run(m, po, &pr[1])) < 0 || (rc = gpm_constrain_reach(m, npairs, cp, &pr[0], &pr[1], &t->reach)) < 0)
+                goto done;
+            t->reach_measured = 1;
+        }
+        t->met = t->crit.met && t->reach.met;
+        {
+            char line[1024];
+            size_t len = 0;
+            put_try(line, sizeof line, &len, t, labels);
+            gpm_log(GPM_LOG_INFO, "[gpmgm constrain] %s", line);
+        }
+        if (t->met) out->chosen = k;
+        else if (ladder[k] == GPM_CONSTRAIN_WEIGHT_DEFAULT) {
+            if ((rc = state_save(m, &best)) < 0) goto done;
+            have_best = 1;
+        }
+    }
+    /* One message at the level the default verbosity shows (the user asked for the choice, and it
+     * is made on these figures); one line per weight, as -v prints them as they come. */
+    {
+        char sum[2000];
+        size_t len = 0;
+        out->weight = out->chosen >= 0 ? ladder[out->chosen] : GPM_CONSTRAIN_WEIGHT_DEFAULT;
+        if (out->chosen >= 0) append(sum, sizeof sum, &len, "--constrain-weight auto chose %g, the smallest weight that meets "
+                                                      "the criterion", out->weight);
+        else append(sum, sizeof sum, &len, "--constrain-weight auto: criterion not met by any weight from %g to %g; kept the "
+                                     "default %g", ladder[0], ladder[out->ntries - 1], out->weight);
+        append(sum, sizeof sum, &len, " ((a) pair ratio <= %.3g, (b) in-sample reconstruction / one-step growth "
+                                "<= x%.2f, (c) reachability between the paired actions, the mean of both directions, above the "
+                                "fit's; %d particles, %d steps, seed %lu)", GPM_CONSTRAIN_PAIR_RATIO, GPM_CONSTRAIN_GROWTH, pr[0].n,
+                                pr[0].steps, po->seed);
+        for (int k = 0; k < fit_reach.napairs; k++)
+            append(sum, sizeof sum, &len, "\n  the fit: %s -> %s %.1f%%, %s -> %s %.1f%%", labels[fit_reach.a[k]],
+                                    labels[fit_reach.b[k]], 100 * fit_reach.before_ab[k], labels[fit_reach.b[k]],
+                                    labels[fit_reach.a[k]], 100 * fit_reach.before_ba[k]);
+        append(sum, sizeof sum, &len, "\n  the unconstrained refit: (a) %.3g", ratio0);
+        for (int k = 0; k < out->ntries; k++) {
+            append(sum, sizeof sum, &len, "\n  ");
+            put_try(sum, sizeof sum, &len, &out->tries[k], labels);
+        }
+        gpm_log(level, "%s", sum);
+    }
+    if (out->chosen < 0) {
+        if (have_best) state_load(m, &best);
+        else {
+            /* the default is not on this ladder: refit with it */
+            state_load(m, &start);
+            rc = refit_once(m, o, starts, llr, npairs, cp, out->weight);
+        }
+    }
+done:
+    state_free(&start);
+    state_free(&best);
+    free(pr);
+    return rc;
+}
+
+/* The stage; ladder non-NULL: search it (auto). */
+static int stage(gpm_model_t *m, const gpm_pipeline_opts_t *o, const double *ladder, int nl, const gpm_particles_opts_t *po,
+                 gpm_constrain_search_t *out)
 {
     int (*pairs)[2] = NULL, npairs = 0, rc, *starts = NULL, have_llr = 0;
     gpm_gpdm_llr_t llr;
-    state_t start = {GPM_MAT_INIT, NULL, {0}, {0}}, best = {GPM_MAT_INIT, NULL, {0}, {0}};
     memset(&llr, 0, sizeof llr);
     if (m->stage != GPM_STAGE_ENDPOINTS)
         return gpm_error(GPM_EUSAGE, "constrain needs a model at stage endpoints, found %s", gpm_model_stage_name(m->stage));
@@ -322,40 +479,18 @@ int gpm_stage_constrain(gpm_model_t *m, const gpm_pipeline_opts_t *o)
     }
     const int (*cp)[2] = (const int (*)[2])pairs;
     double weight = o->constrain_weight > 0 ? o->constrain_weight : GPM_CONSTRAIN_WEIGHT_DEFAULT;
-    if (o->constrain_weight == GPM_CONSTRAIN_WEIGHT_AUTO && npairs > 0) {
-        /* the search: the unconstrained refit to compare with, then each weight from the same start */
-        const double ladder[] = GPM_CONSTRAIN_LADDER;
-        const int nl = (int)(sizeof ladder / sizeof ladder[0]);
-        gpm_constrain_figures_t before, after;
-        gpm_constrain_criterion_t c;
-        int chosen = -1;
-        if ((rc = state_save(m, &start)) < 0) goto done;
-        if ((rc = refit_once(m, o, starts, &llr, 0, cp, 0)) < 0 || (rc = gpm_constrain_figures(m, npairs, cp, &before)) < 0) goto done;
-        if ((rc = gpm_constrain_criterion(m, npairs, cp, &before, &before, &c)) < 0) goto done;
-        gpm_log(GPM_LOG_INFO, "[gpmgm constrain] unconstrained refit: pair latent/pose distance ratio %.3g", c.pair_ratio_max);
-        for (int k = 0; k < nl && chosen < 0; k++) {
-            state_load(m, &start);
-            if ((rc = refit_once(m, o, starts, &llr, npairs, cp, ladder[k])) < 0) goto done;
-            if ((rc = gpm_constrain_figures(m, npairs, cp, &after)) < 0 || (rc = gpm_constrain_criterion(m, npairs, cp, &before, &after, &c)) < 0)
-                goto done;
-            log_criterion(ladder[k], &c);
-            if (c.met) chosen = k;
-            else if (ladder[k] == GPM_CONSTRAIN_WEIGHT_DEFAULT && (rc = state_save(m, &best)) < 0) goto done;
+    if (ladder && npairs > 0) {
+        if ((rc = search(m, o, starts, &llr, npairs, cp, ladder, nl, po, out)) < 0) goto done;
+        weight = out->weight;
+    } else {
+        if (ladder) weight = GPM_CONSTRAIN_WEIGHT_DEFAULT; /* auto without pairs: nothing to choose */
+        if ((rc = refit_once(m, o, starts, &llr, npairs, cp, weight)) < 0) goto done;
+        if (out) {
+            memset(out, 0, sizeof *out);
+            out->chosen = -1;
+            out->weight = weight;
         }
-        if (chosen >= 0) {
-            weight = ladder[chosen];
-            /* at the level the default verbosity shows: the user asked for a choice */
-            gpm_log(GPM_LOG_WARN, "--constrain-weight auto chose %g, the smallest weight that meets the criterion "
-                    "(pair ratio %.3g <= %.3g, reconstruction x%.3f, one-step x%.3f <= x%.2f; -v: every weight)", weight,
-                    c.pair_ratio_max, GPM_CONSTRAIN_PAIR_RATIO, c.recon_growth_max, c.onestep_growth_max, GPM_CONSTRAIN_GROWTH);
-        } else {
-            weight = GPM_CONSTRAIN_WEIGHT_DEFAULT;
-            gpm_log(GPM_LOG_WARN, "--constrain-weight auto: criterion not met by any weight from %g to %g (-v: the figures); "
-                    "kept the default %g", ladder[0], ladder[nl - 1], weight);
-            state_load(m, &best);
-        }
-    } else if ((rc = refit_once(m, o, starts, &llr, npairs, cp, weight)) < 0)
-        goto done;
+    }
 
     free(m->constraints);
     m->constraints = gpm_malloc((size_t)npairs + 1, sizeof *m->constraints);
@@ -380,9 +515,28 @@ int gpm_stage_constrain(gpm_model_t *m, const gpm_pipeline_opts_t *o)
     }
 done:
     if (have_llr) gpm_gpdm_llr_destroy(&llr);
-    state_free(&start);
-    state_free(&best);
     free(pairs);
     free(starts);
     return rc;
+}
+
+int gpm_stage_constrain_auto(gpm_model_t *m, const gpm_pipeline_opts_t *o, const double *ladder, int nl,
+                             const gpm_particles_opts_t *po, gpm_constrain_search_t *out)
+{
+    const double def[] = GPM_CONSTRAIN_LADDER;
+    gpm_particles_opts_t pd;
+    gpm_constrain_search_t local;
+    gpm_particles_opts_init(&pd);
+    if (!ladder) {
+        ladder = def;
+        nl = (int)(sizeof def / sizeof def[0]);
+    }
+    if (nl < 1) return gpm_error(GPM_EUSAGE, "constrain: an empty ladder of weights");
+    return stage(m, o, ladder, nl, po ? po : &pd, out ? out : &local);
+}
+
+int gpm_stage_constrain(gpm_model_t *m, const gpm_pipeline_opts_t *o)
+{
+    if (o->constrain_weight == GPM_CONSTRAIN_WEIGHT_AUTO) return gpm_stage_constrain_auto(m, o, NULL, 0, NULL, NULL);
+    return stage(m, o, NULL, 0, NULL, NULL);
 }

@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "constrain.h"
+#include "particles.h"
 #include "gp.h"
 #include "kernel.h"
 #include "pipeline.h"
@@ -275,6 +276,202 @@ static void test_figures_direct(void **state)
     gpm_clip_destroy(clips[1]);
 }
 
+/* A model of three actions for (c)'s arithmetic: walk rows 0-9, jump 10-19, run 20-29. */
+static gpm_model_t *three_actions(void)
+{
+    gpm_model_t *m = gpm_model_init();
+    assert_non_null(m);
+    const char *names[3] = {"walk", "jump", "run"};
+    m->nseq = 3;
+    m->seq = calloc(3, sizeof *m->seq);
+    assert_non_null(m->seq);
+    for (int s = 0; s < 3; s++) {
+        m->seq[s].action = strdup(names[s]);
+        m->seq[s].start = 10 * s;
+        m->seq[s].nframes = 10;
+        m->seq[s].first = 1;
+        m->seq[s].last = 10;
+    }
+    assert_int_equal(gpm_mat_init(&m->X, 30, 3), 0);
+    assert_int_equal(gpm_mat_init(&m->Y, 30, 2), 0);
+    return m;
+}
+
+static void set_reach(gpm_particles_result_t *r, double wj, double jw, double wr, double rw)
+{
+    memset(r, 0, sizeof *r);
+    r->nactions = 3;
+    r->reached[0][1] = wj;
+    r->reached[1][0] = jw;
+    r->reached[0][2] = wr;
+    r->reached[2][0] = rw;
+}
+
+/* (c) on constructed particle results: one figure per joined pair of actions, the mean of its two
+ * directions, strictly higher than the fit's; pairs of actions no constraint joins do not count. */
+static void test_reach_code(void **state)
+{
+    (void)state;
+    gpm_model_t *m = three_actions();
+    const int walk_jump[2][2] = {{3, 15}, {12, 17}}; /* the second joins jump to itself: not a pair of actions */
+    gpm_particles_result_t before, after;
+    gpm_constrain_reach_t r;
+    /* cmu16's figures (README): walk -> jump 0% -> 1.9%, jump -> walk 94.5% -> 0%: not met, though
+     * one direction rose; run's figures change but no pair joins run */
+    set_reach(&before, 0.0, 0.945, 0.0, 0.0);
+    set_reach(&after, 0.019, 0.0, 0.9, 0.9);
+    assert_int_equal(gpm_constrain_reach(m, 2, walk_jump, &before, &after, &r), 0);
+    assert_int_equal(r.napairs, 1);
+    assert_int_equal(r.a[0], 0);
+    assert_int_equal(r.b[0], 1);
+    assert_true(r.before_ab[0] == 0.0 && r.before_ba[0] == 0.945 && r.after_ab[0] == 0.019 && r.after_ba[0] == 0.0);
+    assert_true(fabs(r.margin - (0.0095 - 0.4725)) < 1e-12);
+    assert_false(r.met);
+    /* cmu09's: 0% / 0% -> 0% / 43.8%: met, by half of 43.8% */
+    set_reach(&before, 0.0, 0.0, 0.5, 0.0);
+    set_reach(&after, 0.0, 0.438, 0.0, 0.0);
+    assert_int_equal(gpm_constrain_reach(m, 2, walk_jump, &before, &after, &r), 0);
+    assert_true(fabs(r.margin - 0.219) < 1e-12);
+    assert_true(r.met);
+    /* equal is not higher, 0% against 0% included */
+    set_reach(&after, 0.0, 0.0, 0.0, 0.0);
+    set_reach(&before, 0.0, 0.0, 0.0, 0.0);
+    assert_int_equal(gpm_constrain_reach(m, 2, walk_jump, &before, &after, &r), 0);
+    assert_true(r.margin == 0.0);
+    assert_false(r.met);
+    /* a loss in one direction paid by a larger gain in the other: the pair's share rose */
+    set_reach(&before, 0.2, 0.1, 0.0, 0.0);
+    set_reach(&after, 0.0, 0.4, 0.0, 0.0);
+    assert_int_equal(gpm_constrain_reach(m, 2, walk_jump, &before, &after, &r), 0);
+    assert_true(r.met);
+    /* walk-jump and walk-run joined: both must rise */
+    const int both[2][2] = {{3, 15}, {4, 25}};
+    set_reach(&before, 0.0, 0.0, 0.3, 0.3);
+    set_reach(&after, 0.5, 0.5, 0.3, 0.2);
+    assert_int_equal(gpm_constrain_reach(m, 2, both, &before, &after, &r), 0);
+    assert_int_equal(r.napairs, 2);
+    assert_int_equal(r.b[1], 2);
+    assert_true(fabs(r.margin + 0.05) < 1e-12);
+    assert_false(r.met);
+    after.reached[2][0] = 0.31;
+    assert_int_equal(gpm_constrain_reach(m, 2, both, &before, &after, &r), 0);
+    assert_true(r.met);
+    /* no pair of actions joined: nothing to be higher */
+    const int loop[1][2] = {{1, 5}};
+    assert_int_equal(gpm_constrain_reach(m, 1, loop, &before, &after, &r), 0);
+    assert_int_equal(r.napairs, 0);
+    assert_false(r.met);
+    after.nactions = 2;
+    assert_int_equal(gpm_constrain_reach(m, 2, both, &before, &after, &r), GPM_EUSAGE);
+    gpm_model_destroy(&m);
+}
+
+/* A short synth walk + jog fit with its end points, for the search's tests. */
+static gpm_model_t *synth_endpoints(gpm_pipeline_opts_t *o, gpm_clip_t **clips)
+{
+    const char *actions[2] = {"walk", "jog"};
+    clips[0] = fx_synth(GPM_SYNTH_WALK, 2, 1);
+    clips[1] = fx_synth(GPM_SYNTH_JOG, 2, 2);
+    gpm_pipeline_opts_init(o);
+    o->iters = 60;
+    o->constrain_iters = 60;
+    gpm_model_t *m = NULL;
+    assert_int_equal(gpm_stage_fit_clips((const gpm_clip_t *const *)clips, actions, 2, o, &m), 0);
+    add_endpoints(m);
+    return m;
+}
+
+/* The search where (c)'s answer is known: with fewer steps than the hold no particle can reach
+ * anything, so no weight raises reachability above the fit's 0%. The search must measure (c)
+ * where (a) and (b) hold, say not met, and keep the default weight's refit, byte for byte. */
+static void test_auto_reach_unreachable(void **state)
+{
+    (void)state;
+    gpm_clip_t *clips[2];
+    gpm_pipeline_opts_t o;
+    gpm_model_t *m = synth_endpoints(&o, clips), *d = fx_model_copy(m);
+    gpm_particles_opts_t po;
+    gpm_particles_opts_init(&po);
+    po.n = 16;
+    po.steps = po.hold - 1;
+    const double ladder[] = {3e3, 1e4, 1e5};
+    gpm_constrain_search_t sr;
+    assert_int_equal(gpm_stage_constrain_auto(m, &o, ladder, 3, &po, &sr), 0);
+    assert_int_equal(sr.ntries, 3);
+    assert_int_equal(sr.chosen, -1);
+    assert_true(sr.weight == GPM_CONSTRAIN_WEIGHT_DEFAULT);
+    int measured = 0;
+    for (int k = 0; k < sr.ntries; k++) {
+        const gpm_constrain_try_t *t = &sr.tries[k];
+        assert_true(t->weight == ladder[k]);
+        assert_int_equal(t->reach_measured, t->crit.met);
+        assert_false(t->met);
+        if (!t->reach_measured) continue;
+        measured++;
+        assert_int_equal(t->reach.napairs, 1);
+        assert_true(t->reach.before_ab[0] == 0 && t->reach.before_ba[0] == 0 && t->reach.after_ab[0] == 0 &&
+                    t->reach.after_ba[0] == 0);
+    }
+    assert_true(measured > 0); /* the synth pairs meet (a) and (b) at 1e4 (test_constrain_criterion) */
+    o.constrain_weight = GPM_CONSTRAIN_WEIGHT_DEFAULT;
+    assert_int_equal(gpm_stage_constrain(d, &o), 0);
+    assert_int_equal(m->stage, GPM_STAGE_CONSTRAINED);
+    assert_memory_equal(m->X.data, d->X.data, sizeof(double) * (size_t)m->X.rows * (size_t)m->X.cols);
+    assert_true(m->constraints[0].weight == GPM_CONSTRAIN_WEIGHT_DEFAULT);
+    gpm_model_destroy(&m);
+    gpm_model_destroy(&d);
+    gpm_clip_destroy(clips[0]);
+    gpm_clip_destroy(clips[1]);
+}
+
+/* The search's (c) is the reachability experiment itself: the figures it judged are what
+ * gpm_particles_run gives on the fit and on the model it kept, and it kept the first weight that
+ * meets all three. (Seeded, today 1000 misses (c) and 10000 meets it, by one walk particle of 32,
+ * so both branches run; the assertions hold whatever the outcome.) */
+static void test_auto_reach_consistent(void **state)
+{
+    (void)state;
+    gpm_clip_t *clips[2];
+    gpm_pipeline_opts_t o;
+    gpm_model_t *m = synth_endpoints(&o, clips), *fit = fx_model_copy(m);
+    gpm_particles_opts_t po;
+    gpm_particles_opts_init(&po);
+    po.n = 32;
+    const double ladder[] = {1e3, 1e4, 1e5};
+    gpm_constrain_search_t sr;
+    assert_int_equal(gpm_stage_constrain_auto(m, &o, ladder, 3, &po, &sr), 0);
+    gpm_particles_result_t before, after;
+    assert_int_equal(gpm_particles_run(fit, &po, &before), 0);
+    assert_int_equal(gpm_particles_run(m, &po, &after), 0);
+    printf("    the fit: walk -> jog %.1f%%, jog -> walk %.1f%%; the kept model (weight %g, %s): %.1f%%, %.1f%%\n",
+           100 * before.reached[0][1], 100 * before.reached[1][0], sr.weight, sr.chosen >= 0 ? "met" : "not met",
+           100 * after.reached[0][1], 100 * after.reached[1][0]);
+    for (int k = 0; k < sr.ntries; k++) {
+        const gpm_constrain_try_t *t = &sr.tries[k];
+        assert_int_equal(t->reach_measured, t->crit.met);
+        assert_int_equal(t->met, t->crit.met && t->reach.met);
+        assert_int_equal(t->met, k == sr.chosen); /* the search stops at the first */
+        if (t->reach_measured) {
+            assert_true(t->reach.before_ab[0] == before.reached[0][1] && t->reach.before_ba[0] == before.reached[1][0]);
+            assert_int_equal(t->reach.met, t->reach.margin > 0);
+        }
+    }
+    if (sr.chosen >= 0) {
+        const gpm_constrain_try_t *t = &sr.tries[sr.chosen];
+        assert_int_equal(sr.ntries, sr.chosen + 1);
+        assert_true(sr.weight == ladder[sr.chosen]);
+        assert_true(t->reach.after_ab[0] == after.reached[0][1] && t->reach.after_ba[0] == after.reached[1][0]);
+        assert_true(after.reached[0][1] + after.reached[1][0] > before.reached[0][1] + before.reached[1][0]);
+    } else {
+        assert_int_equal(sr.ntries, 3);
+        assert_true(sr.weight == GPM_CONSTRAIN_WEIGHT_DEFAULT);
+    }
+    gpm_model_destroy(&m);
+    gpm_model_destroy(&fit);
+    gpm_clip_destroy(clips[0]);
+    gpm_clip_destroy(clips[1]);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -282,6 +479,9 @@ int main(void)
         cmocka_unit_test(test_criterion_code),
         cmocka_unit_test(test_constrain_pairs_skip_loops),
         cmocka_unit_test(test_constrain_criterion),
+        cmocka_unit_test(test_reach_code),
+        cmocka_unit_test(test_auto_reach_unreachable),
+        cmocka_unit_test(test_auto_reach_consistent),
     };
     gpm_log_set_level(GPM_LOG_WARN);
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -22,7 +22,10 @@ expect 0 "16 particles per action, 20 steps" cat "$T/p1.txt"
 expect 0 "constrain-weight auto( chose [0-9e+.]+|: criterion not met)" "$G" constrain "$T/pep.xml" --constrain-weight auto \
     --constrain-iters 10 -o "$T/pcon1.xml"
 expect 0 "constrain-weight auto( chose [0-9e+.]+|: criterion not met)" cat "$T/pcon.err"
-expect 0 "weight 100: pair latent/pose distance ratio [0-9.e+-]+ \(criterion <= 0.333\)" cat "$T/pcon.err"
+expect 0 "weight 100: \(a\) [0-9.e+-]+, \(b\) x[0-9.]+ / x[0-9.]+ \(held out" cat "$T/pcon.err"
+# the summary names every weight it tried, and (c) where (a) and (b) held
+expect 0 "the fit: walk -> jog [0-9.]+%, jog -> walk [0-9.]+%" "$G" constrain "$T/pep.xml" --constrain-weight auto \
+    --constrain-iters 10 -o "$T/pcon3.xml"
 expect 0 'stage="constrained"' cat "$T/pcon.xml"
 expect 0 "meeting the criterion \(README\), else the default \[1000\]" "$G" help constrain
 expect 2 "--constrain-weight expects a number >= 0" "$G" constrain "$T/pep.xml" --constrain-weight x -o "$T/pcon2.xml"
