@@ -215,6 +215,15 @@ int gpm_particles_run(const gpm_model_t *m, const gpm_particles_opts_t *o, gpm_p
     const gpm_gp_t *fd = gpm_prior_gp_step(p);
     if ((rc = gpm_median_nn_distance(&m->X, &out->spacing)) < 0) goto done;
     double r2 = o->radius * out->spacing * o->radius * out->spacing, sd0 = out->spacing / sqrt((double)q);
+    for (int a = 0; a < A; a++) out->end_other[a] = INFINITY;
+    for (int s = 0; s < m->nseq; s++) {
+        int last = m->seq[s].start + m->seq[s].nframes - 1, a = seq_action[s];
+        for (int i = 0; i < ls.X->rows; i++) {
+            if (ls.label[i] < 0 || ls.label[i] == a) continue;
+            double d = sqrt(dist2_rows(&m->X, last, ls.X, i)) / out->spacing;
+            if (d < out->end_other[a]) out->end_other[a] = d;
+        }
+    }
     if ((rc = gpm_mat_init(&P, n, q)) < 0) goto done;
     var = gpm_malloc((size_t)n, sizeof *var);
     reached_at = gpm_malloc((size_t)n * (size_t)A, sizeof *reached_at);

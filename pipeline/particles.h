@@ -63,6 +63,10 @@ typedef struct {
      * fraction of a's particles that are near a at the last step. */
     double reached[GPM_PARTICLES_MAX_ACTIONS][GPM_PARTICLES_MAX_ACTIONS];
     double median_steps[GPM_PARTICLES_MAX_ACTIONS][GPM_PARTICLES_MAX_ACTIONS];
+    /* per action: the distance, in spacings, from the last frame of its sequences to the nearest
+     * sample latent point of another action, the least over its sequences (INFINITY: no other
+     * action). Where an action's flow ends, particles drift to what lies nearest. */
+    double end_other[GPM_PARTICLES_MAX_ACTIONS];
 } gpm_particles_result_t;
 
 /* One step of f_D for every row of P (n x q particles), in place:

@@ -6,7 +6,9 @@
 #   sh scripts/motion_prior.sh [build/gpmgm] [OUTDIR] [rollout|reach|all]
 # Sets: demo = `gpmgm synth` walk + jog (as make demo); cmu16 = CMU 16_15 walk + the jump phases
 # (take-off to landing, annotations.tsv) of 16_01 and 16_02; cmu09 = CMU 09_06 run + 09_12:1-400
-# walk. All at 30 Hz, default settings but the ones named, seed 1.
+# walk; bandai2 = Bandai ds2 walk 001-003 + run 001-003, bandai1 = Bandai ds1 walk 001 + kick 001
+# (as scripts/compare_methods.sh; reach only). All at 30 Hz, default settings but the ones named, seed 1.
+# REACH_SETS (default "cmu16 cmu09 bandai2 bandai1") picks the reach sets.
 set -eu
 G=${1:-build/gpmgm}
 O=${2:-motion-prior-out}
@@ -19,6 +21,10 @@ mkdir -p "$O"
 args_demo="--action walk $O/walk.bvh --action jog $O/jog.bvh"
 args_cmu16="--action walk $M/cmu/16/16_15.amc --action jump $M/cmu/16/16_01.amc:52-227 $M/cmu/16/16_02.amc:149-327"
 args_cmu09="--action run $M/cmu/09/09_06.amc --action walk $M/cmu/09/09_12.amc:1-400"
+B2=$M/bvh/bandai/ds2_normal/dataset-2
+B1=$M/bvh/bandai/ds1_normal/dataset-1
+args_bandai2="--action walk ${B2}_walk_normal_001.bvh ${B2}_walk_normal_002.bvh ${B2}_walk_normal_003.bvh --action run ${B2}_run_normal_001.bvh ${B2}_run_normal_002.bvh ${B2}_run_normal_003.bvh"
+args_bandai1="--action walk ${B1}_walk_normal_001.bvh --action kick ${B1}_kick_normal_001.bvh"
 
 # one table row per action: moving, near, one-step ratio, held-out reconstruction and one-step
 row() { # set objective iters model
@@ -77,20 +83,46 @@ pair() {
     awk -F'\t' -v a="$1" -v b="$2" '/^reach/ && $2 == "from=" a && $3 == "to=" b {
         split($4, r, "="); split($5, m, "="); printf "%.1f%% (%s)", 100 * r[2], m[2] }' "$3"
 }
+# criterion FILE SET: the README's criterion row from `constrain --constrain-weight auto`'s summary:
+# the kept weight's figures (the default's when none meets the criterion)
+criterion() {
+    awk -v s="$2" '
+        /auto chose/ { w = $0; sub(/.*auto chose /, "", w); sub(/,.*/, "", w); chosen = w }
+        /criterion not met by any weight/ { chosen = "" }
+        /the unconstrained refit: \(a\)/ { a0 = $NF }
+        /^  weight / { k = $2; sub(/:$/, "", k); row[k] = $0 }
+        END {
+            k = chosen != "" ? chosen : 1000; r = row[k]
+            split(r, f, " ")   # weight W: (a) R, (b) xR / xS (held out xR2 / xS2): ...
+            a = f[4]; sub(/,/, "", a); h = f[13]; sub(/\):/, "", h)
+            g[1] = f[6]; g[3] = f[8]; g[6] = f[11]; g[8] = h
+            c = r; if (c ~ /\(c\)/) { sub(/.*; \(c\) /, "", c); sub(/: \(c\).*/, "", c) } else c = "not measured ((a) or (b) missed)"
+            printf "| %s | %s | %s | %s | %s / %s | %s / %s | %s | %s |\n", s, a0, chosen != "" ? chosen : "not met, 1000", a,
+                g[1], g[6], g[3], g[8], c, chosen != "" ? "met" : "**not met**"
+        }' "$1"
+}
 if [ "$what" != rollout ]; then
+    crit=$O/criterion-rows.md
+    printf '| set | pair ratio (a), unconstrained | chosen γ_p | pair ratio (a) | reconstruction, in sample / held out | one-step, in sample / held out | reachability (c), the kept weight (the fit) | (a), (b), (c) |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n' >"$crit"
     printf '\n| set | prior | model | A -> B (median step) | B -> A | A stays | B stays |\n| --- | --- | --- | --- | --- | --- | --- |\n'
-    for s in cmu16 cmu09; do
+    for s in ${REACH_SETS:-cmu16 cmu09 bandai2 bandai1}; do
         eval "args=\$args_$s"
-        case $s in cmu16) A=walk B=jump ;; cmu09) A=run B=walk ;; esac
+        case $s in cmu16) A=walk B=jump ;; cmu09) A=run B=walk ;; bandai2) A=walk B=run ;; bandai1) A=walk B=kick ;; esac
         # shellcheck disable=SC2086
         "$G" fit -q $args -o "$O/$s-gpdm.xml"
         "$G" endpoints -q "$O/$s-gpdm.xml" -o "$O/$s-ep.xml"
         "$G" constrain -q "$O/$s-ep.xml" -o "$O/$s-tgpdm.xml"
         "$G" constrain "$O/$s-ep.xml" --constrain-weight auto -o "$O/$s-tgpdm-auto.xml" 2>"$O/$s-tgpdm-auto.log"
-        # shellcheck disable=SC2086
-        "$G" build -q $args --method tgpdm-mg -o "$O/$s-tgpdm-mg.xml"
-        # shellcheck disable=SC2086
-        "$G" build -q $args --method gpmgm -o "$O/$s-gpmgm.xml"
+        criterion "$O/$s-tgpdm-auto.log" "$s" >>"$crit"
+        # the stages `build --method M` runs, from the shared constrained model (the same model
+        # files but for their <command>: checked on cmu16)
+        "$G" interpolate -q "$O/$s-tgpdm.xml" -o "$O/$s-interpolated.xml"
+        "$G" project -q "$O/$s-interpolated.xml" -o "$O/$s-projected.xml"
+        for meth in tgpdm-mg gpmgm; do
+            "$G" graph -q --method $meth "$O/$s-projected.xml" -o "$O/$s-$meth-graph.xml"
+            "$G" prune -q "$O/$s-$meth-graph.xml" -o "$O/$s-$meth-pruned.xml"
+            "$G" refit -q "$O/$s-$meth-pruned.xml" -o "$O/$s-$meth.xml"
+        done
         w=$(sed -n 's/.*auto chose \([0-9e+.]*\).*/\1/p; s/.*auto: criterion not met.*/not met, 1000/p' "$O/$s-tgpdm-auto.log")
         for k in "gpdm:GPDM (--method gpdm):fit" "tgpdm:T-GPDM, weight 1000:constrained" "tgpdm-auto:T-GPDM, weight auto ($w):constrained" \
                  "tgpdm-mg:T-GPDM + observation-space graph (--method tgpdm-mg):refit" "gpmgm:GPMGM (--method gpmgm):refit"; do
@@ -101,4 +133,6 @@ if [ "$what" != rollout ]; then
                 "$(pair $A $A "$P" | sed 's/ (-)//')" "$(pair $B $B "$P" | sed 's/ (-)//')"
         done
     done
+    printf '\n'
+    cat "$crit"
 fi

@@ -151,6 +151,16 @@ static void test_reachability(void **state)
         assert_int_equal(gpm_particles_run(m, &o, &r2), 0);
         assert_memory_equal(r.reached, r2.reached, sizeof r.reached);
     }
+    /* where the sequences end: the lead's last point (1, -step, 0.22) lies nearest the loop's
+     * point at angle -step, the far cycle's last (9, 0, 0.3) nearest the loop's (1, 0, 0) */
+    {
+        const double step = 2 * M_PI / 20;
+        int lead = action(&r, "lead"), far = action(&r, "far");
+        double lead_end = sqrt((1 - cos(step)) * (1 - cos(step)) + (step - sin(step)) * (step - sin(step)) + 0.22 * 0.22);
+        printf("    ends: lead %.3f, far %.3f spacings from another action\n", r.end_other[lead], r.end_other[far]);
+        assert_true(fabs(r.end_other[lead] - lead_end / r.spacing) < 1e-9);
+        assert_true(fabs(r.end_other[far] - sqrt(64 + 0.09) / r.spacing) < 1e-9);
+    }
     /* hold longer than the run: nobody can reach anything */
     o.hold = 3 * LOOP;
     o.steps = 2 * LOOP;

@@ -92,12 +92,15 @@ static int report_particles(const gpm_model_t *m, const gpm_particles_opts_t *o,
                 P("  %-12s %-12s %7.1f%% %12.1f\n", r.labels[a], r.labels[b], 100 * r.reached[a][b],
                                r.median_steps[a][b]);
         }
+    P("# where each action's sequences end: the nearest sample of another action, in spacings (least over its sequences)\n");
+    for (int a = 0; a < r.nactions; a++) P("  %-12s %8.1f\n", r.labels[a], r.end_other[a]);
     for (int a = 0; a < r.nactions; a++)
         for (int b = 0; b < r.nactions; b++) {
             P("reach\tfrom=%s\tto=%s\treached=%.4f\tmedian_steps=", r.labels[a], r.labels[b], r.reached[a][b]);
             if (isnan(r.median_steps[a][b])) P("-\n");
             else P("%.1f\n", r.median_steps[a][b]);
         }
+    for (int a = 0; a < r.nactions; a++) P("end\taction=%s\tnearest_other=%.2f\n", r.labels[a], r.end_other[a]);
     return 0;
 }
 
