@@ -701,7 +701,7 @@ static void test_clips_known_slide(void **state)
     const double v = 0.2; /* m/s, the skeleton in cm */
     for (int t = 0; t < sl->nframes; t++) sl->data[(size_t)t * sl->skel->nchan + sl->skel->joints[hips].chan0] += 100 * v * t * sl->frame_time;
     int n = src->nframes;
-    gpm_eval_clip_t clips[2] = {{"walk.bvh", src, 0, 0, 30, n - 60, 30}, {"slide.bvh", sl, 0, 0, 30, n - 60, 30}};
+    gpm_eval_clip_t clips[2] = {{"walk.bvh", src, 0, 0, 30, n - 60, 30, 0}, {"slide.bvh", sl, 0, 0, 30, n - 60, 30, 0}};
     gpm_eval_t *e = NULL;
     assert_int_equal(gpm_eval_clips(m, NULL, clips, 2, &e), 0);
     assert_int_equal(e->nclips, 2);
@@ -724,7 +724,7 @@ static void test_clips_known_slide(void **state)
     gpm_str_free(&s);
     gpm_eval_destroy(e);
     /* a clip of unknown parts: its lead and seam figures say na, and why */
-    gpm_eval_clip_t one = {"any.bvh", src, -1, -1, -1, -1, -1};
+    gpm_eval_clip_t one = {"any.bvh", src, -1, -1, -1, -1, -1, 0};
     assert_int_equal(gpm_eval_clips(m, NULL, &one, 1, &e), 0);
     assert_int_equal(gpm_eval_clips_report(e, &s), 0);
     assert_non_null(strstr(s.s, "lead_min_s=na(no index)"));
