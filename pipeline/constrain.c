@@ -454,6 +454,11 @@ static int search(gpm_model_t *m, const gpm_pipeline_opts_t *o, const int *start
             rc = refit_once(m, o, starts, llr, npairs, cp, out->weight);
         }
     }
+    /* the stage's one line at the default verbosity is the last progress line: the choice, not
+     * the last weight tried */
+    if (rc >= 0)
+        gpm_log(GPM_LOG_INFO, "[gpmgm constrain] kept weight %g (%s)", out->weight,
+                out->chosen >= 0 ? "the smallest that meets the criterion" : "the default: no weight met the criterion");
 done:
     state_free(&start);
     state_free(&best);

@@ -22,6 +22,9 @@ expect 0 "16 particles per action, 20 steps" cat "$T/p1.txt"
 expect 0 "constrain-weight auto( chose [0-9e+.]+|: criterion not met)" "$G" constrain "$T/pep.xml" --constrain-weight auto \
     --constrain-iters 10 -o "$T/pcon1.xml"
 expect 0 "constrain-weight auto( chose [0-9e+.]+|: criterion not met)" cat "$T/pcon.err"
+# the stage's closing line names the weight kept, not the last one tried
+"$G" constrain "$T/pep.xml" --constrain-weight auto --constrain-iters 10 -o "$T/pcon4.xml" 2>"$T/pcon4.err"
+expect 0 "^gpmgm constrain: .*kept weight [0-9e+.]+ \\((the smallest|the default)" tail -n 1 "$T/pcon4.err"
 expect 0 "weight 100: \(a\) [0-9.e+-]+, \(b\) x[0-9.]+ / x[0-9.]+ \(held out" cat "$T/pcon.err"
 # the summary names every weight it tried, and (c) where (a) and (b) held
 expect 0 "the fit: walk -> jog [0-9.]+%, jog -> walk [0-9.]+%" "$G" constrain "$T/pep.xml" --constrain-weight auto \
