@@ -425,19 +425,13 @@ static int loop_check(const gpm_model_t *m, const gpm_compose_opts_t *o, const i
         goto done;
     }
     const int lead = (int)lround(CONTEXT_S / m->layout.frame_time);
-    gpm_contact_opts_t co;
-    gpm_footplant_opts_t fo;
-    gpm_contact_opts_init(&co);
-    gpm_footplant_opts_init(&fo);
     for (int p = 0; p < m->npaths; p++) {
         if (act[m->paths[p].from] != act[m->paths[p].to]) continue;
         gpm_export_info_t in;
-        if ((rc = gpm_export_path_clip(m, p, lead, lead, &clips[n], &in)) < 0 ||
+        if ((rc = gpm_export_cleaned_clip(m, p, lead, lead, feet, floor, &clips[n], &in)) < 0 ||
             (rc = gpm_export_clip_name(m, p, names[n], sizeof names[n])) < 0)
             goto done;
-        gpm_footplant_stats_t fs;
         gpm_clip_t *w = NULL;
-        if (feet->nfeet > 0 && (rc = gpm_footplant_fix(clips[n], feet, floor, &co, &fo, &fs)) < 0) goto done;
         if ((rc = as_written(m, clips[n], &w)) < 0) goto done;
         gpm_clip_destroy(clips[n]);
         clips[n] = w;

@@ -220,6 +220,12 @@ static int written_clip(const gpm_model_t *m, int p, int lead_in, int lead_out, 
     return rc;
 }
 
+int gpm_export_cleaned_clip(const gpm_model_t *m, int p, int lead_in, int lead_out, const gpm_feet_t *feet,
+                            const double *floor, gpm_clip_t **out, gpm_export_info_t *info)
+{
+    return written_clip(m, p, lead_in, lead_out, NULL, feet, floor, out, info, NULL);
+}
+
 /* The lead-in and lead-out o asks, in frames of m. */
 static void leads(const gpm_model_t *m, const gpm_pipeline_opts_t *o, int *lead_in, int *lead_out)
 {

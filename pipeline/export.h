@@ -73,6 +73,12 @@ int gpm_export_path_clip_fo(const gpm_model_t *m, int p, int lead_in, int lead_o
 int gpm_export_written_clip(const gpm_model_t *m, int p, const gpm_pipeline_opts_t *o, gpm_clip_t **out,
                             gpm_export_info_t *info) GPM_RESULT_USED;
 
+/* Path p's clip as export makes it from the stored poses: lead_in / lead_out frames, then the
+ * foot cleanup when feet has any (feet and floor from gpm_export_feet, found once by a caller that
+ * judges many paths, as compose does its loops). *out: free with gpm_clip_destroy. */
+int gpm_export_cleaned_clip(const gpm_model_t *m, int p, int lead_in, int lead_out, const gpm_feet_t *feet,
+                            const double *floor, gpm_clip_t **out, gpm_export_info_t *info) GPM_RESULT_USED;
+
 /* The file name of path p ("walk-jog-1.bvh") into buf. 0, or GPM_EUSAGE when it does not fit. */
 int gpm_export_clip_name(const gpm_model_t *m, int p, char *buf, size_t size) GPM_RESULT_USED;
 
