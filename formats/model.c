@@ -1324,8 +1324,8 @@ static int check_root(const ld_t *ld, xmlNode *root)
                     (const char *)root->name);
     xmlChar *v = xmlGetProp(root, (const xmlChar *)"version");
     if (!v) return lerr(ld, root, "<%s> lacks a version attribute", GPM_MODEL_FORMAT);
-    int rc = xmlStrcmp(v, (const xmlChar *)"1") == 0 ? 1 : 2;
-    if (xmlStrcmp(v, (const xmlChar *)"1") != 0 && xmlStrcmp(v, (const xmlChar *)"2") != 0)
+    int rc = !xmlStrcmp(v, (const xmlChar *)"1") ? 1 : !xmlStrcmp(v, (const xmlChar *)"2") ? 2 : 0;
+    if (!rc)
         rc = lerr(ld, root, "unsupported %s version '%.24s' (this gpmgm reads versions 1 to %d)", GPM_MODEL_FORMAT,
                   (const char *)v, GPM_MODEL_VERSION);
     xmlFree(v);

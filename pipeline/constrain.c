@@ -378,7 +378,7 @@ static int search(gpm_model_t *m, const gpm_pipeline_opts_t *o, const int *start
     gpm_constrain_reach_t fit_reach;
     gpm_particles_result_t *pr = gpm_malloc(2, sizeof *pr); /* the fit's, a weight's: 2 KB each */
     char labels[GPM_PARTICLES_MAX_ACTIONS][64];
-    int rc, level = GPM_LOG_WARN, have_best = 0;
+    int rc, have_best = 0;
     memset(out, 0, sizeof *out);
     out->chosen = -1;
     if (!pr) return GPM_ENOMEM;
@@ -444,7 +444,7 @@ static int search(gpm_model_t *m, const gpm_pipeline_opts_t *o, const int *start
             append(sum, sizeof sum, &len, "\n  ");
             put_try(sum, sizeof sum, &len, &out->tries[k], labels);
         }
-        gpm_log(level, "%s", sum);
+        gpm_log(GPM_LOG_WARN, "%s", sum);
     }
     if (out->chosen < 0) {
         if (have_best) state_load(m, &best);

@@ -83,7 +83,7 @@ int gpm_model_refit_dynamics_pairs(const gpm_model_t *m, int **in, int **out, in
      * leaves its source (refit.c) with a dense model; a sparse model's N is too large for the
      * spacing's N^2 search and chains its paths whole */
     double eps = 0;
-    if (!m->approx && (rc = gpm_median_nn_distance(&m->X, &eps)) < 0) goto fail;
+    if (m->npaths > 0 && !m->approx && (rc = gpm_median_nn_distance(&m->X, &eps)) < 0) goto fail;
     int extra = 0;
     for (int k = 0; k < m->npaths; k++) extra += m->paths[k].nnodes > 1 ? m->paths[k].nnodes - 1 : 0;
     int *a = realloc(*in, ((size_t)n + (size_t)extra + 1) * sizeof(int));
