@@ -6,9 +6,86 @@
 
 #include <stdlib.h>
 
+#include "contact.h"
 #include "endpoint_search.h"
+#include "export.h"
 #include "model_lookup.h"
 #include "prior.h"
+
+/* --support-ends: keep in allowed only the rows with a foot down, found by contact.h's detector on
+ * each source clip as the model holds it, with the floor over all of them (what the export's foot
+ * cleanup sees). Action by action: one that has no such row among its allowed ones keeps them all
+ * (said in the log), so that an action captured off the ground still gets transitions. */
+static int support_rows(const gpm_model_t *m, const gpm_pipeline_opts_t *o, const int *act, unsigned char *allowed)
+{
+    const int N = m->X.rows;
+    gpm_contact_opts_t co;
+    gpm_feet_t f;
+    double floor[GPM_CONTACT_MAX_POINTS];
+    gpm_contact_opts_init(&co);
+    int rc = gpm_export_feet(m, o->feet, &co, &f, floor);
+    if (rc < 0) return rc;
+    if (rc == 0)
+        return gpm_error(GPM_EDATA, "--support-ends: the skeleton has no feet to find contacts with "
+                         "(name them with --feet ANKLE[+TOE],ANKLE[+TOE])");
+    int nact = 0;
+    for (int s = 0; s < m->nseq; s++) nact = act[s] + 1 > nact ? act[s] + 1 : nact;
+    unsigned char *down = gpm_calloc((size_t)N + 1, 1), *con = NULL;
+    int *nall = gpm_calloc((size_t)nact + 1, sizeof(int)), *ndown = gpm_calloc((size_t)nact + 1, sizeof(int));
+    double *pts = NULL;
+    gpm_clip_t *c = NULL;
+    rc = GPM_ENOMEM;
+    if (!down || !nall || !ndown) goto done;
+    for (int s = 0; s < m->nseq; s++) {
+        if ((rc = gpm_export_source_clip(m, s, &c)) < 0) goto done;
+        const int nf = c->nframes;
+        rc = GPM_ENOMEM;
+        if (nf != m->seq[s].nframes || !(con = gpm_malloc((size_t)nf * (size_t)f.npoints + 1, 1))) {
+            if (nf != m->seq[s].nframes)
+                rc = gpm_error(GPM_EDATA, "--support-ends: sequence %d decodes to %d frames, it holds %d", s + 1,
+                               nf, m->seq[s].nframes);
+            goto done;
+        }
+        if ((rc = gpm_contact_track(c, &f, &pts)) < 0) goto done;
+        if ((rc = gpm_contact_detect(pts, nf, f.npoints, c->frame_time, gpm_contact_unit(c->skel), c->skel->up,
+                                     floor, &co, con)) < 0)
+            goto done;
+        for (int t = 0; t < nf; t++) {
+            const int r = m->seq[s].start + t;
+            for (int p = 0; p < f.npoints; p++) down[r] |= con[(size_t)t * (size_t)f.npoints + (size_t)p];
+            nall[act[s]] += allowed[r];
+            ndown[act[s]] += allowed[r] && down[r];
+        }
+        free(pts);
+        free(con);
+        gpm_clip_destroy(c);
+        pts = NULL, con = NULL, c = NULL;
+    }
+    for (int s = 0; s < m->nseq; s++) {
+        if (!ndown[act[s]]) continue;
+        for (int t = 0; t < m->seq[s].nframes; t++) allowed[m->seq[s].start + t] &= down[m->seq[s].start + t];
+    }
+    for (int a = 0; a < nact; a++) {
+        int s = 0;
+        while (s < m->nseq && act[s] != a) s++;
+        if (s == m->nseq) continue;
+        if (ndown[a])
+            gpm_log(GPM_LOG_INFO, "endpoints: --support-ends: action %s: %d of its %d frames open to end points "
+                    "have a foot down and stay open", m->seq[s].action, ndown[a], nall[a]);
+        else
+            gpm_log(GPM_LOG_WARN, "endpoints: --support-ends: action %s has no frame with a foot down among its %d "
+                    "open to end points: its end points stay unrestricted", m->seq[s].action, nall[a]);
+    }
+    rc = 0;
+done:
+    free(pts);
+    free(con);
+    gpm_clip_destroy(c);
+    free(down);
+    free(nall);
+    free(ndown);
+    return rc;
+}
 
 int gpm_stage_endpoints(gpm_model_t *m, const gpm_pipeline_opts_t *o)
 {
@@ -63,6 +140,7 @@ int gpm_stage_endpoints(gpm_model_t *m, const gpm_pipeline_opts_t *o)
         int mg = gpm_pipeline_min_action(m, o, s);
         for (int t = mg; t < m->seq[s].nframes - mg; t++) allowed[m->seq[s].start + t] = 1;
     }
+    if (o->endpoints.support_ends && (rc = support_rows(m, o, act, allowed)) < 0) goto done;
     gpm_endpoints_opts_t eo = o->endpoints;
     eo.loop_gap = o->loops ? 2 * o->S + 1 : 0;
     if ((rc = gpm_endpoints_find_in(&m->X, &V, row_act, seq_begin, m->nseq, allowed, &eo, &ep, &nep)) < 0)

@@ -8,7 +8,10 @@
 #                                                    TRACK_FLAGS: more `gpmgm track` options, e.g.
 #                                                    "--diffusion 0" for the paper's filter;
 #                                                    MODELS: the models' folder [OUTDIR], so runs
-#                                                    with other TRACK_FLAGS reuse one build)
+#                                                    with other TRACK_FLAGS reuse one build;
+#                                                    BUILD_FLAGS: more `gpmgm build` options for
+#                                                    the models built, e.g. "--support-ends";
+#                                                    METHODS: the priors ["gpdm tgpdm-mg gpmgm"])
 #
 # cmu16: train walk 16_15 and the idle and jump phases (take-off to landing) of 16_01, 16_02,
 #        16_05, 16_07, 16_10; test the whole trials 16_06 and 16_09.
@@ -28,7 +31,8 @@ TRACK_FLAGS=${TRACK_FLAGS:-}
 MODELS=${MODELS:-$OUT}
 FEATURES=${FEATURES:-3d 2d}
 LIKELIHOODS=${LIKELIHOODS:-direct regress}
-METHODS="gpdm tgpdm-mg gpmgm"
+BUILD_FLAGS=${BUILD_FLAGS:-}
+METHODS=${METHODS:-gpdm tgpdm-mg gpmgm}
 A=$M/annotations.tsv
 if [ ! -f "$A" ] || [ ! -d "$M/cmu/16" ] || [ ! -d "$M/cmu/09" ]; then
     echo "track_table: SKIPPED: MOCAP_DIR=$M lacks annotations.tsv or cmu/16, cmu/09" >&2
@@ -59,7 +63,8 @@ for set in cmu16 cmu09; do
     for me in $METHODS; do
         [ -f "$MODELS/$set-$me.xml" ] && continue
         echo "track_table: building $set $me" >&2
-        "$G" build -q --actions "$OUT/$set.actions" --method "$me" --no-provenance -o "$MODELS/$set-$me.xml"
+        # shellcheck disable=SC2086
+        "$G" build -q --actions "$OUT/$set.actions" --method "$me" $BUILD_FLAGS --no-provenance -o "$MODELS/$set-$me.xml"
     done
 done
 

@@ -22,6 +22,8 @@ int gpm_endpoints_opts_check(const gpm_endpoints_opts_t *opt)
                          opt->max_per_pair);
     if (opt->max_cells == 0) return gpm_error(GPM_EUSAGE, "endpoints: max_cells is 0");
     if (opt->loop_gap < 0) return gpm_error(GPM_EUSAGE, "endpoints: loop_gap %d, expected >= 0", opt->loop_gap);
+    if (opt->support_ends != 0 && opt->support_ends != 1)
+        return gpm_error(GPM_EUSAGE, "endpoints: support_ends %d, expected 0 or 1", opt->support_ends);
     return 0;
 }
 

@@ -45,6 +45,12 @@ typedef struct {
     size_t max_cells;    /* cap on one sequence-pair grid (GPM_ENOMEM beyond); default 1e8 */
     int loop_gap;        /* > 0: also loops within each sequence, at least this many frames back
                           * (see above); default 0 (none) */
+    int support_ends;    /* 1: the pipeline's endpoints stage allows only frames where at least one
+                          * foot is in contact (contact.h) as end points, in both the frame left
+                          * and the frame entered, except in an action with no contact frame
+                          * where end points may go (a transition from or into mid-flight is
+                          * one no animator keeps); the search here never reads it, the stage
+                          * cuts `allowed` with it; default 0 (off) */
 } gpm_endpoints_opts_t;
 
 /* Defaults as documented on the fields. */

@@ -8,8 +8,11 @@
 
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "endpoint_search.h"
+#include "pipeline.h"
+#include "synth.h"
 
 #define assert_near(a, b, eps) assert_near_at((a), (b), (eps), __FILE__, __LINE__)
 static void assert_near_at(double a, double b, double eps, const char *file, int line)
@@ -411,6 +414,89 @@ static void test_endpoints_bad_input(void **state)
     gpm_mat_destroy(&V);
 }
 
+/* Raise clip c's root by lift_m metres from frame lo on (ramped in over 5 frames before lo), so
+ * that from lo on both feet are off the floor: an airborne stretch whose frames are known. */
+static void lift_from(gpm_clip_t *c, int lo, double lift_m)
+{
+    const gpm_joint_t *R = &c->skel->joints[0];
+    int col = -1;
+    for (int k = 0; k < R->nchan; k++)
+        if (R->chan[k] == (gpm_chan_t)(GPM_CH_XPOS + c->skel->up)) col = R->chan0 + k;
+    assert_true(col >= 0);
+    const double u = c->skel->unit_m > 0 ? c->skel->unit_m : 0.01; /* synth clips are in cm */
+    for (int t = lo - 5; t < c->nframes; t++)
+        if (t >= 0) c->data[(size_t)t * (size_t)c->skel->nchan + (size_t)col] += lift_m / u * (t >= lo ? 1 : (t - lo + 5) / 5.0);
+}
+
+static int nwarn;
+static void count_warn(int level, const char *msg, void *ctx)
+{
+    (void)ctx;
+    nwarn += level == GPM_LOG_WARN && strstr(msg, "no frame with a foot down") != NULL;
+}
+
+/* --support-ends on a fitted walk + jog whose jog is lifted 15 cm off the floor from frame 35 on:
+ * by default some end point leaves or enters the jog in the air; with the flag every jog end point
+ * is at a frame before the lift, where a foot can be down. A jog lifted whole has no frame with a
+ * foot down: the flag then leaves its end points as they are and says so. */
+static void test_endpoints_support_ends(void **state)
+{
+    (void)state;
+    enum { LO = 35 };
+    for (int whole = 0; whole <= 1; whole++) {
+        gpm_clip_t *clips[2];
+        gpm_synth_opts_t so;
+        gpm_synth_opts_init(&so);
+        so.seconds = 4;
+        assert_int_equal(gpm_synth_clip(&so, &clips[0]), 0);
+        so.action = GPM_SYNTH_JOG;
+        so.seed = 2;
+        assert_int_equal(gpm_synth_clip(&so, &clips[1]), 0);
+        lift_from(clips[1], whole ? 0 : LO, 0.15);
+        const char *actions[2] = {"walk", "jog"};
+        gpm_pipeline_opts_t o;
+        gpm_pipeline_opts_init(&o);
+        o.iters = 30;
+        gpm_model_t *m = NULL;
+        int lvl = gpm_log_get_level();
+        gpm_log_set_level(GPM_LOG_WARN);
+        assert_int_equal(gpm_stage_fit_clips((const gpm_clip_t *const *)clips, actions, 2, &o, &m), 0);
+        assert_int_equal(gpm_stage_endpoints(m, &o), 0);
+        const int n0 = m->nendpoints;
+        gpm_model_endpoint_t *e0 = m->endpoints;
+        m->endpoints = NULL;
+        m->nendpoints = 0;
+        m->stage = GPM_STAGE_FIT;
+        o.endpoints.support_ends = 1;
+        nwarn = 0;
+        gpm_log_set_sink(count_warn, NULL);
+        assert_int_equal(gpm_stage_endpoints(m, &o), 0);
+        gpm_log_set_sink(NULL, NULL);
+        gpm_log_set_level(lvl);
+        assert_int_equal(nwarn, whole);
+        int air0 = 0, air1 = 0;
+        for (int k = 0; k < n0; k++)
+            air0 += (e0[k].a == 1 && e0[k].i >= LO - 5) || (e0[k].b == 1 && e0[k].j >= LO - 5);
+        for (int k = 0; k < m->nendpoints; k++) {
+            const gpm_model_endpoint_t *e = &m->endpoints[k];
+            air1 += (e->a == 1 && e->i >= LO - 5) || (e->b == 1 && e->j >= LO - 5);
+        }
+        assert_true(n0 > 0);
+        assert_true(m->nendpoints > 0);
+        if (!whole) {
+            assert_true(air0 > 0); /* the default does leave or enter in the air */
+            assert_int_equal(air1, 0);
+        } else {
+            assert_int_equal(m->nendpoints, n0);
+            for (int k = 0; k < n0; k++) assert_memory_equal(&m->endpoints[k], &e0[k], sizeof e0[k]);
+        }
+        free(e0);
+        gpm_model_destroy(&m);
+        gpm_clip_destroy(clips[0]);
+        gpm_clip_destroy(clips[1]);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -421,6 +507,7 @@ int main(void)
         cmocka_unit_test(test_endpoints_plateau),
         cmocka_unit_test(test_endpoints_loops),
         cmocka_unit_test(test_endpoints_bad_input),
+        cmocka_unit_test(test_endpoints_support_ends),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

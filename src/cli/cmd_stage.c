@@ -72,7 +72,7 @@ enum {
     O_METHOD = 3001, O_FPS, O_ITERS, O_BALANCED, O_MINSEP, O_MAXPP, O_MAXCELLS, O_CITERS, O_CWEIGHT, O_CSTART,
     O_SAMPLES, O_INTERP, O_KNN, O_RADIUS, O_WD, O_WA, O_WL, O_MAXJ, O_NP, O_DISTINCT, O_KEEPCAND, O_LEADIN,
     O_LEADOUT, O_MAXCAND, O_NOFOOTFIX, O_FEET, O_WACC, O_MINACT, O_OUTUNIT, O_GRAPHK, O_DECODE, O_CKPT,
-    O_CKPT_EVERY, O_RESUME, O_OBJECTIVE, O_APPROX, O_INDUCING, O_LOOPS, O_HOEVERY, O_HOPAT,
+    O_CKPT_EVERY, O_RESUME, O_OBJECTIVE, O_APPROX, O_INDUCING, O_LOOPS, O_HOEVERY, O_HOPAT, O_SUPPORT,
     /* structural options, accepted only where they make sense */
     O_ACTION = 3101, O_ACTIONS, O_INDEX, O_DIR = 'd'
 };
@@ -115,6 +115,9 @@ static const popt_t popts[] = {
     {"loops", no_argument, O_LOOPS, NULL, U_ENDPOINTS,
      "also loops: paths from each clip back into itself, 2S+1 or more frames\n"
      "                            earlier, no constraint pairs (for gpmgm compose)"},
+    {"support-ends", no_argument, O_SUPPORT, NULL, U_ENDPOINTS,
+     "end points only at frames with a foot down (contacts from the motion),\n"
+     "                            left and entered; an action with none keeps its own"},
     {"constrain-iters", required_argument, O_CITERS, "N", U_CONSTRAIN, "iterations of the constrained refit"},
     {"constrain-weight", required_argument, O_CWEIGHT, "W", U_CONSTRAIN,
      "pull on the end-point pairs; 0 = the default; auto = the smallest\n"
@@ -155,7 +158,7 @@ static const popt_t popts[] = {
     {"no-foot-fix", no_argument, O_NOFOOTFIX, NULL, U_EXPORT,
      "export the clips as decoded, without holding planted feet\n"
      "                            (foot cleanup: contacts from the motion, two-link leg IK)"},
-    {"feet", required_argument, O_FEET, "J", U_EXPORT,
+    {"feet", required_argument, O_FEET, "J", U_ENDPOINTS | U_EXPORT,
      "foot joints ANKLE[+TOE],ANKLE[+TOE]; default: found by name (foot, ankle; toe, ball)"},
     {"out-unit", required_argument, O_OUTUNIT, "U", U_EXPORT,
      "length unit of the written clips: " GPM_UNIT_CHOICES},
@@ -211,6 +214,7 @@ static void default_text(int id, const gpm_pipeline_opts_t *d, char *buf, size_t
     case O_DISTINCT: snprintf(buf, n, "%s", d->prune.distinct_ends ? "on" : "off"); break;
     case O_KEEPCAND: snprintf(buf, n, "%s", d->prune.keep_candidates ? "on" : "off"); break;
     case O_LOOPS: snprintf(buf, n, "%s", d->loops ? "on" : "off"); break;
+    case O_SUPPORT: snprintf(buf, n, "%s", d->endpoints.support_ends ? "on" : "off"); break;
     case O_LEADIN:
         if (d->lead_in_s >= 0) snprintf(buf, n, "%gs", d->lead_in_s);
         else snprintf(buf, n, "%df", d->lead_in);
@@ -371,6 +375,7 @@ static int pipeline_opt(const char *cmd, int c, const char *arg, gpm_pipeline_op
     case O_DISTINCT: o->prune.distinct_ends = 1; return 1;
     case O_KEEPCAND: o->prune.keep_candidates = 1; return 1;
     case O_LOOPS: o->loops = 1; return 1;
+    case O_SUPPORT: o->endpoints.support_ends = 1; return 1;
     case O_LEADIN: return gpm_cli_time_opt(cmd, "lead-in", arg, 0, 1000000L, 1e6 / 30, &o->lead_in, &o->lead_in_s) < 0 ? -1 : 1;
     case O_LEADOUT: return gpm_cli_time_opt(cmd, "lead-out", arg, 0, 1000000L, 1e6 / 30, &o->lead_out, &o->lead_out_s) < 0 ? -1 : 1;
     case O_NOFOOTFIX: o->foot_fix = 0; return 1;
