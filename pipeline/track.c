@@ -325,6 +325,9 @@ int gpm_tracker_init(const gpm_model_t *m, const gpm_track_opts_t *o, gpm_tracke
             t->lev_k[l] = k;
             t->lev[l] = k * k * t->spacing * t->spacing;
         }
+        /* LO = HI is a single level: the fixed filter at it (the frame loop adds lev[] only for
+         * a mixture of levels) */
+        if (t->nlev == 1) t->noise_d += t->lev[0];
     }
     if (o->likelihood == GPM_TRACK_REGRESS) {
         step = "feature regression f_FO^-1";

@@ -289,10 +289,10 @@ static gpm_model_t *two_cycle_model(void)
 }
 
 /* Track 48 frames, the first 24 on cycle A and (jump) the last 24 on cycle B from the same phase,
- * else all 48 on A, with noise 0.1 per dim; diffusion < 0: auto over 1..4 spacings. RMS error over
+ * else all 48 on A, with noise 0.1 per dim; diffusion < 0: auto over lo..hi spacings. RMS error over
  * the frames from the 24th on (the jump and after); *diff_end: the proposal's RMS diffusion at the
  * last frame. */
-static double track_two(int jump, double diffusion, double *diff_end)
+static double track_two_range(int jump, double diffusion, double lo, double hi, double *diff_end)
 {
     const int T = 48;
     gpm_model_t *m = two_cycle_model();
@@ -305,6 +305,8 @@ static double track_two(int jump, double diffusion, double *diff_end)
     o.particles = 128;
     o.diffusion_auto = diffusion < 0;
     o.diffusion = diffusion < 0 ? 0 : diffusion;
+    o.diffusion_lo = lo;
+    o.diffusion_hi = hi;
     gpm_tracker_t *t = NULL;
     assert_int_equal(gpm_tracker_init(m, &o, &t), 0);
     gpm_mat_t rows = GPM_MAT_INIT, truth = GPM_MAT_INIT, obs = GPM_MAT_INIT;
@@ -333,6 +335,25 @@ static double track_two(int jump, double diffusion, double *diff_end)
     gpm_tracker_destroy(t);
     gpm_model_destroy(&m);
     return sqrt(se / (T - T / 2 + 1));
+}
+
+static double track_two(int jump, double diffusion, double *diff_end)
+{
+    return track_two_range(jump, diffusion, 1, 4, diff_end);
+}
+
+/* --diffusion auto --diffusion-range K,K is one level: the fixed filter at K, draw for draw (it
+ * once added no diffusion at all, the filter of --diffusion 0). */
+static void test_auto_one_level(void **st)
+{
+    (void)st;
+    double d_auto = 0, d_fixed = 0;
+    double e_auto = track_two_range(1, -1, 2, 2, &d_auto), e_fixed = track_two(1, 2, &d_fixed), e_none = track_two(1, 0, NULL);
+    printf("    two cycles, jump A -> B: --diffusion auto --diffusion-range 2,2 %.4f, --diffusion 2 %.4f, 0 %.4f\n",
+           e_auto, e_fixed, e_none);
+    assert_true(e_auto == e_fixed);
+    assert_true(d_auto == 2 && d_fixed == 2);
+    assert_true(e_auto != e_none);
 }
 
 static void test_auto_diffusion(void **st)
@@ -636,6 +657,7 @@ int main(void)
         cmocka_unit_test(test_cycle_tracks),  cmocka_unit_test(test_cycle_seeded), cmocka_unit_test(test_pose_positions),
         cmocka_unit_test(test_camera),        cmocka_unit_test(test_walk_tracks),  cmocka_unit_test(test_annotations),
         cmocka_unit_test(test_changes),       cmocka_unit_test(test_mixture),      cmocka_unit_test(test_auto_diffusion),
+        cmocka_unit_test(test_auto_one_level),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
