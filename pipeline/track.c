@@ -85,6 +85,7 @@ struct gpm_tracker {
     double lev[GPM_PARTICLE_MAXLEV], lev_k[GPM_PARTICLE_MAXLEV]; /* their variances; in spacings */
     gpm_mat_t Xtr;       /* training latent points (the prior's set) */
     double *Xr;          /* the same, row-major */
+    gpm_nearest_t nn;    /* nearest-row queries on Xr (the particles' actions) */
     int *row_act;        /* action per Xtr row, -1 a refit transition point */
     int nact;
     char **act;
@@ -125,6 +126,7 @@ void gpm_tracker_destroy(gpm_tracker_t *t)
     gpm_layout_destroy(&t->layout);
     gpm_feature_ws_destroy(&t->fws);
     gpm_mat_destroy(&t->Xtr);
+    gpm_nearest_destroy(&t->nn);
     free(t->Xr);
     gpm_mat_destroy(&t->Ftr);
     free(t->row_act);
@@ -263,6 +265,7 @@ int gpm_tracker_init(const gpm_model_t *m, const gpm_track_opts_t *o, gpm_tracke
     if (!(t->Xr = gpm_malloc((size_t)X->rows * (size_t)t->q + 1, sizeof *t->Xr))) goto nomem;
     for (int i = 0; i < X->rows; i++)
         for (int k = 0; k < t->q; k++) t->Xr[(size_t)i * (size_t)t->q + (size_t)k] = GPM_AT(X, i, k);
+    if ((rc = gpm_nearest_init(&t->nn, t->Xr, X->rows, t->q)) < 0) goto fail;
     if ((rc = collect_actions(t, m, refit ? m->refit.nbase : X->rows)) < 0) goto fail;
     if (m->skel) {
         step = "skeleton";
@@ -448,24 +451,7 @@ void gpm_track_result_destroy(gpm_track_result_t *r)
 }
 
 /* Index of the training point nearest x (q values). */
-static int nearest_row(const gpm_tracker_t *t, const double *x)
-{
-    int best = 0;
-    double bd = INFINITY;
-    for (int i = 0; i < t->Xtr.rows; i++) {
-        const double *xi = t->Xr + (size_t)i * (size_t)t->q;
-        double d2 = 0;
-        for (int k = 0; k < t->q; k++) {
-            double d = xi[k] - x[k];
-            d2 += d * d;
-        }
-        if (d2 < bd) {
-            bd = d2;
-            best = i;
-        }
-    }
-    return best;
-}
+static int nearest_row(const gpm_tracker_t *t, const double *x) { return gpm_nearest_row(&t->nn, x); }
 
 /* Fill observation obs's missing points with the predicted features pred, into t->feat. */
 static void fill_missing(gpm_tracker_t *t, const double *obs, const unsigned char *mask, const double *pred)

@@ -2,6 +2,7 @@
 
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 static int cmp_double(const void *a, const void *b)
 {
@@ -14,6 +15,100 @@ double gpm_median(double *v, int n)
     if (n <= 0) return NAN;
     qsort(v, (size_t)n, sizeof *v, cmp_double);
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+typedef struct {
+    double x;
+    int i;
+} keyed_t;
+
+static int cmp_keyed(const void *a, const void *b)
+{
+    const keyed_t *u = a, *v = b;
+    if (u->x != v->x) return u->x < v->x ? -1 : 1;
+    return (u->i > v->i) - (u->i < v->i);
+}
+
+int gpm_nearest_init(gpm_nearest_t *s, const double *X, int n, int q)
+{
+    memset(s, 0, sizeof *s);
+    if (n < 1 || q < 1) return gpm_error(GPM_EUSAGE, "nearest: %d points of %d dims", n, q);
+    for (size_t i = 0; i < (size_t)n * (size_t)q; i++)
+        if (!isfinite(X[i])) return gpm_error(GPM_EUSAGE, "nearest: point %zu is not finite", i / (size_t)q + 1);
+    keyed_t *k = gpm_malloc((size_t)n, sizeof *k);
+    s->order = gpm_malloc((size_t)n, sizeof *s->order);
+    s->Xs = gpm_malloc((size_t)n * (size_t)q, sizeof *s->Xs);
+    if (!k || !s->order || !s->Xs) {
+        free(k);
+        gpm_nearest_destroy(s);
+        return GPM_ENOMEM;
+    }
+    /* sort along the coordinate of the widest spread: its slab around a query holds the fewest rows */
+    double wide = -1;
+    for (int c = 0; c < q; c++) {
+        double m = 0, v = 0;
+        for (int i = 0; i < n; i++) m += X[(size_t)i * (size_t)q + (size_t)c] / n;
+        for (int i = 0; i < n; i++) v += (X[(size_t)i * (size_t)q + (size_t)c] - m) * (X[(size_t)i * (size_t)q + (size_t)c] - m);
+        if (v > wide) wide = v, s->axis = c;
+    }
+    for (int i = 0; i < n; i++) k[i] = (keyed_t){X[(size_t)i * (size_t)q + (size_t)s->axis], i};
+    qsort(k, (size_t)n, sizeof *k, cmp_keyed);
+    for (int j = 0; j < n; j++) {
+        s->order[j] = k[j].i;
+        memcpy(s->Xs + (size_t)j * (size_t)q, X + (size_t)k[j].i * (size_t)q, (size_t)q * sizeof *X);
+    }
+    free(k);
+    s->n = n;
+    s->q = q;
+    return 0;
+}
+
+void gpm_nearest_destroy(gpm_nearest_t *s)
+{
+    free(s->order);
+    free(s->Xs);
+    memset(s, 0, sizeof *s);
+}
+
+static inline void nearest_try(const double *xi, int q, const double *x, int i, double *bd, int *best)
+{
+    double d2 = 0;
+    for (int k = 0; k < q; k++) {
+        double d = xi[k] - x[k];
+        d2 += d * d;
+    }
+    if (d2 < *bd || (d2 == *bd && i < *best)) {
+        *bd = d2;
+        *best = i;
+    }
+}
+
+int gpm_nearest_row(const gpm_nearest_t *s, const double *x)
+{
+    const int n = s->n, q = s->q;
+    const double *Xs = s->Xs;
+    const int a = s->axis;
+    int best = 0, lo = 0, hi = n;
+    double bd = INFINITY;
+    while (lo < hi) { /* the first sorted place whose coordinate is not below the query's */
+        int mid = lo + (hi - lo) / 2;
+        if (Xs[(size_t)mid * (size_t)q + (size_t)a] < x[a]) lo = mid + 1;
+        else hi = mid;
+    }
+    /* the sort coordinate's square alone is a lower bound of the summed squares (the sum only
+     * adds non-negative terms): each side's scan stops at its first row beyond the best so far
+     * (which side goes first only changes how soon; tight loops, no alternating branch) */
+    for (int j = lo; j < n; j++) {
+        double d0 = Xs[(size_t)j * (size_t)q + (size_t)a] - x[a];
+        if (d0 * d0 > bd) break;
+        nearest_try(Xs + (size_t)j * (size_t)q, q, x, s->order[j], &bd, &best);
+    }
+    for (int j = lo - 1; j >= 0; j--) {
+        double d0 = x[a] - Xs[(size_t)j * (size_t)q + (size_t)a];
+        if (d0 * d0 > bd) break;
+        nearest_try(Xs + (size_t)j * (size_t)q, q, x, s->order[j], &bd, &best);
+    }
+    return best;
 }
 
 int gpm_median_nn_distance(const gpm_mat_t *X, double *out)

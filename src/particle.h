@@ -48,6 +48,23 @@ int gpm_particle_pick(const double *alpha, int L, double u);
 int gpm_particle_mixture_update(int n, int q, const double *w, const double *d2, const double *base, int L,
                                 const double *lev, double min_share, double *alpha) GPM_RESULT_USED;
 
+/* The nearest of n fixed points (the rows of X, n x q row-major) to a query, for many queries: a
+ * copy of the rows sorted by their coordinate of widest spread, so a query scans outward from its
+ * own place and stops where that coordinate alone lies farther than the best row found.
+ * The answer is a linear scan's exactly: the least squared distance (summed over the q coordinates
+ * in order), ties to the lowest row, row 0 when no distance is below +inf. */
+typedef struct {
+    int n, q;
+    int axis;    /* the coordinate sorted on: the widest spread */
+    int *order;  /* rows of X by that coordinate, ties by row */
+    double *Xs;  /* those rows in that order (n x q, row-major) */
+} gpm_nearest_t;
+
+/* 0 or GPM_EUSAGE (n < 1, q < 1), GPM_ENOMEM. */
+int gpm_nearest_init(gpm_nearest_t *s, const double *X, int n, int q) GPM_RESULT_USED;
+int gpm_nearest_row(const gpm_nearest_t *s, const double *x);
+void gpm_nearest_destroy(gpm_nearest_t *s);
+
 /* Median of v[0..n-1] (reordered); NAN for n = 0. */
 double gpm_median(double *v, int n);
 

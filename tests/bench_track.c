@@ -7,7 +7,10 @@
  * f_O at every particle (kernel vectors and dgemm), for the paper's one f_FO^-1 prediction, and
  * f_O at the estimate. Targets: at most 1.5x that floor, and at least 30 frames per second.
  * Times are the process's CPU time with one BLAS thread, i.e. the time on one core, so that other
- * jobs on a shared machine do not count; the wall time is printed beside. Best of 3 runs each.
+ * jobs on a shared machine do not count; the wall time is printed beside. Best of 5 runs each,
+ * the filter's and the floor's alternating: another job's load on the shared cores moves one run's
+ * CPU time by up to a quarter (12.0-15.5 ms a frame for the same filter run), and the best of each
+ * comes from the quietest moments.
  * Exit status 1 when a target is missed. */
 #include <cblas.h>
 #include <math.h>
@@ -198,7 +201,7 @@ int main(void)
         floor_t fl;
         if (floor_init(&fl, m, p) < 0) return die("floor");
         double best = INFINITY, bfloor = INFINITY, bwall = INFINITY;
-        for (int rep = 0; rep < 3; rep++) {
+        for (int rep = 0; rep < 5; rep++) {
             gpm_track_result_t res;
             double t0 = gpm_cpu_seconds(), w0 = gpm_wall_seconds();
             if (gpm_track_run(t, &obs, mask, &truth, &rng, &res) < 0) return die("track");

@@ -132,6 +132,55 @@ static void test_rng(void **st)
     assert_true(fabs(s / 20000) < 0.03 && fabs(s2 / 20000 - 1) < 0.05);
 }
 
+/* The linear scan gpm_nearest_row must agree with exactly. */
+static int scan_nearest(const double *X, int n, int q, const double *x)
+{
+    int best = 0;
+    double bd = INFINITY;
+    for (int i = 0; i < n; i++) {
+        double d2 = 0;
+        for (int k = 0; k < q; k++) d2 += (X[i * q + k] - x[k]) * (X[i * q + k] - x[k]);
+        if (d2 < bd) bd = d2, best = i;
+    }
+    return best;
+}
+
+/* Random points on a coarse grid (so coordinates and whole points repeat: ties), queried at
+ * random places, at the points themselves and far outside: the same row as the scan every time;
+ * once as drawn, once stretched 10x along the last coordinate, which the index then sorts on. */
+static void test_nearest(void **st)
+{
+    (void)st;
+    enum { N = 300, Q = 3 };
+    double X[N * Q], x[Q];
+    gpm_rng_t r;
+    gpm_rng_seed(&r, 11);
+    for (int stretch = 0; stretch <= 1; stretch++) {
+        for (int i = 0; i < N * Q; i++)
+            X[i] = floor(8 * gpm_rng_uniform(&r)) / 4 - 1;
+        for (int i = 0; stretch && i < N; i++) X[i * Q + Q - 1] *= 10;
+        gpm_nearest_t nn;
+        assert_int_equal(gpm_nearest_init(&nn, X, N, Q), 0);
+        if (stretch) assert_int_equal(nn.axis, Q - 1);
+        int agree = 0, probes = 0, far = 0;
+        for (int t = 0; t < 3000; t++) {
+            for (int k = 0; k < Q; k++)
+                x[k] = t % 3 == 0 ? X[(t / 3 % N) * Q + k] : (t % 3 == 1 ? 4 : 40) * (gpm_rng_uniform(&r) - 0.5);
+            int a = gpm_nearest_row(&nn, x), b = scan_nearest(X, N, Q, x);
+            agree += a == b;
+            far += fabs(x[0]) > 3;
+            probes++;
+        }
+        assert_int_equal(agree, probes);
+        assert_true(far > 500);
+        gpm_nearest_destroy(&nn);
+    }
+    gpm_nearest_t nn;
+    double bad[3] = {0, NAN, 0};
+    assert_int_equal(gpm_nearest_init(&nn, bad, 1, 3), GPM_EUSAGE);
+    assert_int_equal(gpm_nearest_init(&nn, X, 0, 3), GPM_EUSAGE);
+}
+
 /* ---- the known answer: a model of a 1-D cycle ---------------------------------------------- */
 
 #define PERIOD 16
@@ -657,7 +706,7 @@ int main(void)
         cmocka_unit_test(test_cycle_tracks),  cmocka_unit_test(test_cycle_seeded), cmocka_unit_test(test_pose_positions),
         cmocka_unit_test(test_camera),        cmocka_unit_test(test_walk_tracks),  cmocka_unit_test(test_annotations),
         cmocka_unit_test(test_changes),       cmocka_unit_test(test_mixture),      cmocka_unit_test(test_auto_diffusion),
-        cmocka_unit_test(test_auto_one_level),
+        cmocka_unit_test(test_auto_one_level), cmocka_unit_test(test_nearest),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
