@@ -11,7 +11,8 @@
 #                                                    with other TRACK_FLAGS reuse one build;
 #                                                    BUILD_FLAGS: more `gpmgm build` options for
 #                                                    the models built, e.g. "--support-ends";
-#                                                    METHODS: the priors ["gpdm tgpdm-mg gpmgm"])
+#                                                    METHODS: the priors ["gpdm tgpdm-mg gpmgm"];
+#                                                    SETS: ["cmu16 cmu09"])
 #
 # cmu16: train walk 16_15 and the idle and jump phases (take-off to landing) of 16_01, 16_02,
 #        16_05, 16_07, 16_10; test the whole trials 16_06 and 16_09.
@@ -33,6 +34,7 @@ FEATURES=${FEATURES:-3d 2d}
 LIKELIHOODS=${LIKELIHOODS:-direct regress}
 BUILD_FLAGS=${BUILD_FLAGS:-}
 METHODS=${METHODS:-gpdm tgpdm-mg gpmgm}
+SETS=${SETS:-cmu16 cmu09}
 A=$M/annotations.tsv
 if [ ! -f "$A" ] || [ ! -d "$M/cmu/16" ] || [ ! -d "$M/cmu/09" ]; then
     echo "track_table: SKIPPED: MOCAP_DIR=$M lacks annotations.tsv or cmu/16, cmu/09" >&2
@@ -59,7 +61,7 @@ tests_of() {
     esac
 }
 
-for set in cmu16 cmu09; do
+for set in $SETS; do
     for me in $METHODS; do
         [ -f "$MODELS/$set-$me.xml" ] && continue
         echo "track_table: building $set $me" >&2
@@ -71,7 +73,7 @@ done
 # one tracking run per cell and seed; the machine-readable last line carries the squared sums
 for feat in $FEATURES; do
     for lik in $LIKELIHOODS; do
-        for set in cmu16 cmu09; do
+        for set in $SETS; do
             for me in $METHODS; do
                 for seed in $SEEDS; do
                     tag=$set-$me-$feat-$lik-s$seed
@@ -96,9 +98,14 @@ for feat in $FEATURES; do
         echo
         echo "$feat features, $lik likelihood${TRACK_FLAGS:+, $TRACK_FLAGS}: RMS joint-position error, mm, all frames / around transitions (seeds $SEEDS)"
         echo
-        echo "| set | GPDM | T-GPDM (tgpdm-mg) | GPMGM |"
-        echo "| --- | --- | --- | --- |"
-        for set in cmu16 cmu09; do
+        printf '| set |'
+        for me in $METHODS; do
+            case $me in gpdm) printf ' GPDM |' ;; tgpdm-mg) printf ' T-GPDM (tgpdm-mg) |' ;; *) printf ' GPMGM |' ;; esac
+        done
+        printf '\n| --- |'
+        for me in $METHODS; do printf ' --- |'; done
+        echo
+        for set in $SETS; do
             printf '| %s |' "$set"
             for me in $METHODS; do printf ' %s |' "$(cell $set $me $feat $lik)"; done
             echo
