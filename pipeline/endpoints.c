@@ -23,6 +23,9 @@ static int support_rows(const gpm_model_t *m, const gpm_pipeline_opts_t *o, cons
     gpm_feet_t f;
     double floor[GPM_CONTACT_MAX_POINTS];
     gpm_contact_opts_init(&co);
+    if (!m->skel || m->layout.nfull == 0 || m->Y.rows == 0)
+        return gpm_error(GPM_EUSAGE, "--support-ends: the model holds no skeleton and poses to find foot contacts in "
+                         "(fit it from clips, not from a matrix)");
     int rc = gpm_export_feet(m, o->feet, &co, &f, floor);
     if (rc < 0) return rc;
     if (rc == 0)
@@ -39,11 +42,13 @@ static int support_rows(const gpm_model_t *m, const gpm_pipeline_opts_t *o, cons
     for (int s = 0; s < m->nseq; s++) {
         if ((rc = gpm_export_source_clip(m, s, &c)) < 0) goto done;
         const int nf = c->nframes;
-        rc = GPM_ENOMEM;
-        if (nf != m->seq[s].nframes || !(con = gpm_malloc((size_t)nf * (size_t)f.npoints + 1, 1))) {
-            if (nf != m->seq[s].nframes)
-                rc = gpm_error(GPM_EDATA, "--support-ends: sequence %d decodes to %d frames, it holds %d", s + 1,
-                               nf, m->seq[s].nframes);
+        if (nf != m->seq[s].nframes) {
+            rc = gpm_error(GPM_EDATA, "--support-ends: sequence %d decodes to %d frames, it holds %d", s + 1, nf,
+                           m->seq[s].nframes);
+            goto done;
+        }
+        if (!(con = gpm_malloc((size_t)nf * (size_t)f.npoints + 1, 1))) {
+            rc = GPM_ENOMEM;
             goto done;
         }
         if ((rc = gpm_contact_track(c, &f, &pts)) < 0) goto done;

@@ -491,6 +491,15 @@ static void test_endpoints_support_ends(void **state)
             for (int k = 0; k < n0; k++) assert_memory_equal(&m->endpoints[k], &e0[k], sizeof e0[k]);
         }
         free(e0);
+        if (whole) { /* a model without a skeleton (a matrix fit) has no feet: a clear error */
+            gpm_skeleton_t *sk = m->skel;
+            m->skel = NULL;
+            m->stage = GPM_STAGE_FIT;
+            gpm_log_set_level(GPM_LOG_ERROR);
+            assert_int_equal(gpm_stage_endpoints(m, &o), GPM_EUSAGE);
+            gpm_log_set_level(lvl);
+            m->skel = sk;
+        }
         gpm_model_destroy(&m);
         gpm_clip_destroy(clips[0]);
         gpm_clip_destroy(clips[1]);
