@@ -67,6 +67,8 @@ int gpm_track_opts_check(const gpm_track_opts_t *o)
         return gpm_error(GPM_EUSAGE, "diffusion range: expected 0 < LO <= HI <= 128 LO, found %g,%g", o->diffusion_lo,
                          o->diffusion_hi);
     if (!(o->window >= 0) || !isfinite(o->window)) return gpm_error(GPM_EUSAGE, "window: expected seconds >= 0, found %g", o->window);
+    if (o->estimate != GPM_TRACK_EST_LATENT && o->estimate != GPM_TRACK_EST_POSE)
+        return gpm_error(GPM_EUSAGE, "estimate: expected latent or pose");
     return 0;
 }
 
@@ -603,7 +605,15 @@ int gpm_track_run(gpm_tracker_t *t, const gpm_mat_t *obs, const unsigned char *m
         res->diff[f] = sqrt(k2);
         gpm_particle_mean(t->X, n, q, t->w, xm);
         for (int k = 0; k < q; k++) GPM_AT(&res->xmean, f, k) = xm[k];
-        if ((rc = maps_observe(t, 1, xm, t->pose)) < 0) goto done;
+        if (t->o.estimate == GPM_TRACK_EST_POSE) {
+            /* the direct likelihood has just put every particle through f_O: t->Y holds it */
+            if ((f == 0 || t->o.likelihood != GPM_TRACK_DIRECT) && (rc = maps_observe(t, n, t->X, t->Y)) < 0) goto done;
+            for (int d = 0; d < t->D; d++) t->pose[d] = 0;
+            for (int i = 0; i < n; i++)
+                for (int d = 0; d < t->D; d++) t->pose[d] += t->w[i] * t->Y[(size_t)i * (size_t)t->D + (size_t)d];
+        } else if ((rc = maps_observe(t, 1, xm, t->pose)) < 0) {
+            goto done;
+        }
         for (int d = 0; d < t->D; d++) GPM_AT(&res->pose, f, d) = t->pose[d];
         truth_of_row(t, t->pose, 0, t->pos);
         double e2 = 0;

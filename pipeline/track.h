@@ -59,6 +59,7 @@ typedef enum { GPM_TRACK_3D = 0, GPM_TRACK_2D = 1 } gpm_track_features_t;
  * clips of one run draw independent streams and a clip's figures do not depend on the others. */
 uint64_t gpm_track_seed(unsigned long seed, const char *name);
 typedef enum { GPM_TRACK_REGRESS = 0, GPM_TRACK_DIRECT = 1 } gpm_track_lik_t;
+typedef enum { GPM_TRACK_EST_LATENT = 0, GPM_TRACK_EST_POSE = 1 } gpm_track_estimate_t;
 
 /* The least share of the adaptive proposal's every level: 5%, about 13 of 256 particles, enough
  * that a jump is caught by some of them in the frame it happens. */
@@ -83,6 +84,10 @@ typedef struct {
     double lik_sigma;              /* direct: residual scale of l, mm [20] */
     double window;                 /* seconds either side of a transition counted around it [0.5] */
     int diagnose;                  /* record the particles' nearest actions per frame [1] */
+    gpm_track_estimate_t estimate; /* the frame's pose: f_O of the particles' weighted mean, or
+                                    * the weighted mean of their f_O poses (the posterior mean of
+                                    * the pose, which a posterior split between two actions or a
+                                    * path does not pull onto a point between them) [latent] */
 } gpm_track_opts_t;
 
 void gpm_track_opts_init(gpm_track_opts_t *o);

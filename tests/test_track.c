@@ -341,6 +341,9 @@ static gpm_model_t *two_cycle_model(void)
  * else all 48 on A, with noise 0.1 per dim; diffusion < 0: auto over lo..hi spacings. RMS error over
  * the frames from the 24th on (the jump and after); *diff_end: the proposal's RMS diffusion at the
  * last frame. */
+static gpm_track_estimate_t two_estimate = GPM_TRACK_EST_LATENT; /* the estimate track_two asks for */
+static int two_particles = 128;
+
 static double track_two_range(int jump, double diffusion, double lo, double hi, double *diff_end)
 {
     const int T = 48;
@@ -351,7 +354,8 @@ static double track_two_range(int jump, double diffusion, double lo, double hi, 
     o.missing = 0;
     o.lik_sigma = 0.1;
     o.v = 0.5;
-    o.particles = 128;
+    o.particles = two_particles;
+    o.estimate = two_estimate;
     o.diffusion_auto = diffusion < 0;
     o.diffusion = diffusion < 0 ? 0 : diffusion;
     o.diffusion_lo = lo;
@@ -403,6 +407,37 @@ static void test_auto_one_level(void **st)
     assert_true(e_auto == e_fixed);
     assert_true(d_auto == 2 && d_fixed == 2);
     assert_true(e_auto != e_none);
+}
+
+/* --estimate pose: the weighted mean of the particles' f_O poses. Right after the jump between the
+ * two cycles the particles are split between them, and f_O of their latent mean (a point between
+ * the cycles, far from both) is no pose of either: the pose mean is closer, and nowhere worse.
+ * With one particle both estimates are f_O of that particle, to the bit. */
+static void test_estimate_pose(void **st)
+{
+    (void)st;
+    double e[2][2][3];
+    const double dif[3] = {1, 4, -1};
+    for (int est = 0; est < 2; est++)
+        for (int jump = 0; jump < 2; jump++)
+            for (int k = 0; k < 3; k++) {
+                two_estimate = est ? GPM_TRACK_EST_POSE : GPM_TRACK_EST_LATENT;
+                e[est][jump][k] = track_two(jump, dif[k], NULL);
+            }
+    for (int jump = 0; jump < 2; jump++)
+        for (int k = 0; k < 3; k++) {
+            printf("    two cycles, %s, diffusion %g: --estimate latent %.4f, pose %.4f\n", jump ? "jump" : "smooth",
+                   dif[k], e[0][jump][k], e[1][jump][k]);
+            assert_true(e[1][jump][k] <= 1.02 * e[0][jump][k]);
+        }
+    assert_true(e[1][1][1] < 0.7 * e[0][1][1]);
+    two_particles = 1;
+    two_estimate = GPM_TRACK_EST_POSE;
+    double one_pose = track_two(1, 4, NULL);
+    two_estimate = GPM_TRACK_EST_LATENT;
+    double one_latent = track_two(1, 4, NULL);
+    two_particles = 128;
+    assert_true(one_pose == one_latent);
 }
 
 static void test_auto_diffusion(void **st)
@@ -707,6 +742,7 @@ int main(void)
         cmocka_unit_test(test_camera),        cmocka_unit_test(test_walk_tracks),  cmocka_unit_test(test_annotations),
         cmocka_unit_test(test_changes),       cmocka_unit_test(test_mixture),      cmocka_unit_test(test_auto_diffusion),
         cmocka_unit_test(test_auto_one_level), cmocka_unit_test(test_nearest),
+        cmocka_unit_test(test_estimate_pose),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

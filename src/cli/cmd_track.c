@@ -61,13 +61,16 @@ static void usage(FILE *fp)
             "                          particles explain the observation (EM, each kept >= %g)\n"
             "      --diffusion-range LO,HI\n"
             "                          auto: the narrowest and widest level, spacings [%g,%g]\n"
+            "      --estimate E        the frame's pose: latent (f_O of the particles' weighted mean)\n"
+            "                          or pose (the weighted mean of the particles' f_O poses) [%s]\n"
             "      --window S          seconds either side of a transition counted around it [%g]\n"
             "      --svg FILE          also write the error curves with the transitions marked\n"
             "      --title T           heading of the SVG [the model file]\n"
             "  -o, --output FILE       the per-frame CSV (atomically)\n",
             d.features == GPM_TRACK_2D ? "2d" : "3d", d.likelihood == GPM_TRACK_DIRECT ? "direct" : "regress",
             d.particles, d.noise_mm, d.missing, d.pixel_noise, d.cam_distance, d.cam_azimuth, d.cam_height, d.focal,
-            d.v, d.lik_spacings, d.lik_sigma, dflt, GPM_TRACK_MIN_SHARE, d.diffusion_lo, d.diffusion_hi, d.window);
+            d.v, d.lik_spacings, d.lik_sigma, dflt, GPM_TRACK_MIN_SHARE, d.diffusion_lo, d.diffusion_hi,
+            d.estimate == GPM_TRACK_EST_POSE ? "pose" : "latent", d.window);
     gpm_mocap_opts_help(fp, &md);
     fputs("  -v, --verbose / -q, --quiet\n"
           "      --threads N     BLAS threads [1]\n"
@@ -78,7 +81,7 @@ static void usage(FILE *fp)
 
 enum {
     O_TEST = 3200, O_ANN, O_FEAT, O_LIK, O_NPART, O_NOISE, O_MISS, O_PIX, O_CDIST, O_CAZ, O_CH, O_FOCAL, O_V, O_KSP,
-    O_SIG, O_WIN, O_SVG, O_TITLE, O_DIFF, O_DRANGE
+    O_SIG, O_WIN, O_SVG, O_TITLE, O_DIFF, O_DRANGE, O_EST
 };
 
 static int num_opt(const char *name, const char *arg, double lo, double hi, double *out)
@@ -158,7 +161,8 @@ int gpm_cmd_track(int argc, char **argv)
         {"camera-height", required_argument, NULL, O_CH}, {"focal", required_argument, NULL, O_FOCAL},
         {"v", required_argument, NULL, O_V},              {"lik-spacings", required_argument, NULL, O_KSP},
         {"lik-sigma", required_argument, NULL, O_SIG},    {"window", required_argument, NULL, O_WIN},
-        {"diffusion", required_argument, NULL, O_DIFF},   {"diffusion-range", required_argument, NULL, O_DRANGE},  {"svg", required_argument, NULL, O_SVG},          {"title", required_argument, NULL, O_TITLE},
+        {"diffusion", required_argument, NULL, O_DIFF},   {"diffusion-range", required_argument, NULL, O_DRANGE},
+        {"estimate", required_argument, NULL, O_EST},  {"svg", required_argument, NULL, O_SVG},          {"title", required_argument, NULL, O_TITLE},
         GPM_COMMON_LONGOPTS, GPM_MOCAP_LONGOPTS,          {NULL, 0, NULL, 0}};
     gpm_common_opts_t co;
     gpm_mocap_opts_t mo;
@@ -211,6 +215,11 @@ int gpm_cmd_track(int argc, char **argv)
             if (!o.diffusion_auto && gpm_cli_parse_double(optarg, &o.diffusion) < 0) o.diffusion = -1;
             if (!o.diffusion_auto && !(o.diffusion >= 0 && o.diffusion <= 1e6))
                 r = gpm_cli_usage(CMD, "--diffusion expects a number in [0, 1e+06] or auto, found '%s'", optarg);
+            break;
+        case O_EST:
+            if (strcmp(optarg, "latent") == 0) o.estimate = GPM_TRACK_EST_LATENT;
+            else if (strcmp(optarg, "pose") == 0) o.estimate = GPM_TRACK_EST_POSE;
+            else r = gpm_cli_usage(CMD, "--estimate expects latent or pose, found '%s'", optarg);
             break;
         case O_DRANGE: {
             char lo[64];
