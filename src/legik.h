@@ -28,6 +28,16 @@ typedef struct {
 double gpm_leg_ik(const gpm_skeleton_t *s, const gpm_leg_t *leg, const double target[3], const double *bend,
                   double reach, int keep_foot, double *frame);
 
+/* gpm_leg_ik with the leg's swivel about the hip-ankle line given rather than left to the
+ * smallest rotation: with hinge (world, non-NULL) the knee ends up bending about hinge made
+ * perpendicular to the thigh and then turned by twist radians about the thigh (right-handed about
+ * hip -> knee): a thigh rotation that is a swing followed by a twist about the bone, whose knee
+ * bends about the thigh's own axis, as the synth gait draws its legs. The thigh turns so that its
+ * hinge (the same rule on its current direction) follows, so a knee that bent about it still
+ * does. bend is used only when hinge lies along the hip-ankle line; hinge NULL is gpm_leg_ik. */
+double gpm_leg_ik_hinge(const gpm_skeleton_t *s, const gpm_leg_t *leg, const double target[3], const double *bend,
+                        const double *hinge, double twist, double reach, int keep_foot, double *frame);
+
 #define GPM_LEG_STRAIGHT 0.02
 
 /* The bend direction of a leg whose hip, knee and ankle are at H, K, A: the shank's part across

@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "legik.h"
 #include "rotation.h"
 
 void gpm_synth_opts_init(gpm_synth_opts_t *o)
@@ -167,48 +168,8 @@ static void flex(double xdeg, double zdeg, double ydeg, double R[9])
     gpm_mat3_mul(T, Ry, R);
 }
 
-static void mat3_vec(const double R[9], const double v[3], double out[3])
-{
-    for (int i = 0; i < 3; i++) out[i] = R[3 * i] * v[0] + R[3 * i + 1] * v[1] + R[3 * i + 2] * v[2];
-}
-
-static double wrap_pi(double a)
-{
-    while (a > M_PI) a -= 2 * M_PI;
-    while (a <= -M_PI) a += 2 * M_PI;
-    return a;
-}
-
 /* Quintic ease 0 -> 1 with zero velocity and acceleration at both ends. */
 static double ease(double s) { return s * s * s * (10 - 15 * s + 6 * s * s); }
-
-/* Two-link leg inverse kinematics: the thigh rotation Rx(a) Rz(b) Ry(twist) (flex's order) and the
- * knee hinge Rx(k) that put the ankle at `target` (world), for a hip joint at `hip` whose parent
- * has world rotation P. Out of reach the leg straightens and points at the target. */
-static void leg_ik(const double P[9], const double hip[3], const double target[3], double twist, double R_up[9],
-                   double R_knee[9])
-{
-    double w[3] = {target[0] - hip[0], target[1] - hip[1], target[2] - hip[2]}, d[3], PT[9];
-    gpm_mat3_transpose(P, PT);
-    mat3_vec(PT, w, d);
-    double n2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-    double ck = n2 / (2 * LEG * LEG) - 1;
-    double k = acos(ck > 1 ? 1 : ck < -1 ? -1 : ck);
-    /* hip -> ankle in the thigh frame, then after the twist about the thigh's own axis */
-    double v[3] = {0, -LEG * (1 + cos(k)), -LEG * sin(k)};
-    double u[3] = {v[2] * sin(twist), v[1], v[2] * cos(twist)};
-    double rho = hypot(u[0], u[1]), r = rho > 0 ? d[0] / rho : 0;
-    double b = wrap_pi(-acos(r > 1 ? 1 : r < -1 ? -1 : r) - atan2(u[1], u[0]));
-    double y1 = u[0] * sin(b) + u[1] * cos(b), z1 = u[2];
-    double a = wrap_pi(atan2(d[2], d[1]) - atan2(z1, y1));
-    double Rx[9], Ry[9], Rz[9], T[9];
-    gpm_rot_axis(0, a, Rx);
-    gpm_rot_axis(2, b, Rz);
-    gpm_rot_axis(1, twist, Ry);
-    gpm_mat3_mul(Rx, Rz, T);
-    gpm_mat3_mul(T, Ry, R_up);
-    gpm_rot_axis(0, k, R_knee);
-}
 
 /* Root progress along the heading at global phase ph, from the per-frame table (phase increasing),
  * extended linearly beyond its ends: footprints of steps that begin before the clip or end after
@@ -281,7 +242,7 @@ static void place_root_and_feet(const gpm_synth_opts_t *o, const gait_t *g, cons
      * foot would be out of the leg's reach. */
     double sway = g->sway * cos(2 * M_PI * (uL - g->planted / 2));
     double local[3] = {sway, g->root_mid - g->bounce * amp * cos(4 * M_PI * (uL - g->dip)), prog[f]};
-    mat3_vec(Rhead, local, P->root);
+    gpm_mat3_apply(Rhead, local, P->root);
     P->root[0] += o->start[0];
     P->root[2] += o->start[1];
 
@@ -311,10 +272,10 @@ static void place_root_and_feet(const gpm_synth_opts_t *o, const gait_t *g, cons
             P->toe[side] = -g->toe * sin(M_PI * sg) * (1 - sg) * (1 - sg) * 2.3;
         }
         double foot_local[3] = {sgn * (9 + FOOT_SIDE), ANKLE_UP + lift, fwd};
-        mat3_vec(Rhead, foot_local, P->target[side]);
+        gpm_mat3_apply(Rhead, foot_local, P->target[side]);
         P->target[side][0] += o->start[0];
         P->target[side][2] += o->start[1];
-        mat3_vec(P->R[HIPS], bones[side ? RUPLEG : LUPLEG].off, P->hoff[side]);
+        gpm_mat3_apply(P->R[HIPS], bones[side ? RUPLEG : LUPLEG].off, P->hoff[side]);
         /* The highest P->root that leaves the knee flexed at least knee_min (any foot: it must
          * reach its P->target), and while planted at least knee_min plus the loading flexion, a
          * bump over the first load_end of the stance. Both agree at the stance's ends, and a
@@ -333,20 +294,19 @@ static void place_root_and_feet(const gpm_synth_opts_t *o, const gait_t *g, cons
     }
 }
 
-/* Legs by inverse kinematics to their targets, feet, arms and spine. */
+/* Each thigh's twist about its own axis, degrees: it sets the knee's hinge (legs_ik). */
+static double leg_twist(int side, double ph) { return 3 * (side ? -1 : 1) * sin(ph + side * M_PI); }
+
+/* Arms, spine and toes; the legs straight, each thigh turned by its twist about its own axis
+ * (legs_ik then bends them to their targets). */
 static void place_limbs(const gait_t *g, double ph, double amp, frame_pose_t *P)
 {
     for (int side = 0; side < 2; side++) {
         double p = ph + side * M_PI, sgn = side ? -1 : 1;
         int up = side ? RUPLEG : LUPLEG, kn = side ? RLEG : LLEG, an = side ? RFOOT : LFOOT, to = side ? RTOE : LTOE;
-        double hip[3];
-        for (int i = 0; i < 3; i++) hip[i] = P->root[i] + P->hoff[side][i];
-        leg_ik(P->R[HIPS], hip, P->target[side], deg(3 * sgn * sin(p)), P->R[up], P->R[kn]);
-        /* ankle hinge: keep the sole level with the ground, then P->pitch it */
-        double S[9], T[9];
-        gpm_mat3_mul(P->R[HIPS], P->R[up], T);
-        gpm_mat3_mul(T, P->R[kn], S);
-        gpm_rot_axis(0, atan2(S[5], S[4]) + deg(P->pitch[side]), P->R[an]);
+        flex(0, 0, leg_twist(side, ph), P->R[up]);
+        gpm_mat3_identity(P->R[kn]);
+        gpm_mat3_identity(P->R[an]);
         flex(P->toe[side], 0, 0, P->R[to]);
         int sh = side ? RSHOULDER : LSHOULDER, ar = side ? RARM : LARM, fa = side ? RFOREARM : LFOREARM, hd = side ? RHAND : LHAND;
         double swing = g->arm_amp * amp * sin(p);     /* opposite to the same-side leg */
@@ -361,6 +321,32 @@ static void place_limbs(const gait_t *g, double ph, double amp, frame_pose_t *P)
     flex(1 * sin(2 * ph), 0, -3 * sin(ph) * amp, P->R[SPINE1]);
     flex(-g->lean * 0.8, 0, 3 * sin(ph) * amp, P->R[NECK]);
     flex(-1 * sin(2 * ph), 0, 2 * sin(ph), P->R[HEAD]);
+}
+
+/* Each leg bent by legik to its target, from row (P written with its legs straight), into P. The
+ * knee's hinge is the hips' X axis across the thigh, turned by the thigh's twist: the thigh's X
+ * axis after a swing Rx Rz and the twist Ry, so the knee bends about its own X, as the gait is
+ * drawn (legik's smallest rotation alone would swivel the leg about the hip-ankle line its own way,
+ * 3-8 degrees off). Then the ankle hinge keeps the sole level with the ground and pitches it. */
+static int legs_ik(const gpm_skeleton_t *s, double ph, frame_pose_t *P, double *row)
+{
+    for (int side = 0; side < 2; side++) {
+        int up = side ? RUPLEG : LUPLEG, kn = side ? RLEG : LLEG, an = side ? RFOOT : LFOOT;
+        gpm_leg_t leg = {gpm_skeleton_find(s, bones[up].name), gpm_skeleton_find(s, bones[kn].name),
+                         gpm_skeleton_find(s, bones[an].name)};
+        double x[3], ex[3] = {1, 0, 0};
+        gpm_mat3_apply(P->R[HIPS], ex, x);
+        /* the twist is about the thigh's +Y, from knee to hip */
+        double left = gpm_leg_ik_hinge(s, &leg, P->target[side], NULL, x, -deg(leg_twist(side, ph)), 1.0, 0, row);
+        if (left < 0) return (int)left;
+        gpm_joint_local_rotation(&s->joints[leg.hip], row, P->R[up]);
+        gpm_joint_local_rotation(&s->joints[leg.knee], row, P->R[kn]);
+        double S[9], T[9];
+        gpm_mat3_mul(P->R[HIPS], P->R[up], T);
+        gpm_mat3_mul(T, P->R[kn], S);
+        gpm_rot_axis(0, atan2(S[5], S[4]) + deg(P->pitch[side]), P->R[an]);
+    }
+    return 0;
 }
 
 /* The frame's channel values into row, each joint's Euler angles nearest its previous frame's. */
@@ -418,18 +404,25 @@ int gpm_synth_clip(const gpm_synth_opts_t *o, gpm_clip_t **out)
 
     double Rhead[9];
     gpm_rot_axis(1, o->heading, Rhead);
-    double prev[NJ][3];
-    for (int f = 0; f < nframes; f++) {
-        double v = vs[f], amp = 1 + v, ph = phase[f];
+    double prev[NJ][3] = {{0}}, straight[NJ][3];
+    for (int f = 0; f < nframes && rc == 0; f++) {
+        double v = vs[f], amp = 1 + v, ph = phase[f], *row = c->data + (size_t)f * (size_t)s->nchan;
         frame_pose_t P;
         place_root_and_feet(o, g, Rhead, phase, prog, nframes, f, amp, &P);
         place_limbs(g, ph, amp, &P);
-        write_frame(s, &P, prev, f > 0, c->data + (size_t)f * (size_t)s->nchan);
+        memcpy(straight, prev, sizeof prev);
+        write_frame(s, &P, straight, f > 0, row);
+        rc = legs_ik(s, ph, &P, row);
+        write_frame(s, &P, prev, f > 0, row);
     }
     free(var);
     free(phase);
     free(prog);
     free(vs);
+    if (rc < 0) {
+        gpm_clip_destroy(c);
+        return rc;
+    }
     *out = c;
     return 0;
 }

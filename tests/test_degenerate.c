@@ -8,6 +8,7 @@
 #include <stdint.h>
 #include <setjmp.h>
 #include <cmocka.h>
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -211,10 +212,15 @@ static void test_constant_clip(void **state)
     /* only the dimensions where the two poses differ vary over the training set */
     assert_true(m->D >= 1 && m->D < m->layout.nfull);
     assert_int_equal(m->D, layout_dims(c[0], c[1]));
+    /* Equal to a few ulps, not exactly: frame 0's rotations are encoded as gpm_mat_to_expmap gives
+     * them, later frames through gpm_expmap_near, which rebuilds the nearest representative as
+     * |v| (v / |v|) and so can land an ulp away from v (the synth legs through legik did) */
     for (int q = 0; q < 2; q++)
         for (int t = 1; t < m->seq[q].nframes; t++)
-            for (int d = 0; d < m->D; d++)
-                assert_true(GPM_AT(&m->Y, m->seq[q].start + t, d) == GPM_AT(&m->Y, m->seq[q].start, d));
+            for (int d = 0; d < m->D; d++) {
+                double y0 = GPM_AT(&m->Y, m->seq[q].start, d), y = GPM_AT(&m->Y, m->seq[q].start + t, d);
+                assert_true(fabs(y - y0) <= 4 * DBL_EPSILON * fabs(y0));
+            }
     gpm_model_destroy(&m);
     gpm_clip_destroy(c[0]);
     gpm_clip_destroy(c[1]);

@@ -14,6 +14,8 @@
 #include <string.h>
 
 #include "bvh.h"
+#include "legik.h"
+#include "rotation.h"
 #include "synth.h"
 
 static gpm_clip_t *make(gpm_synth_action_t a, double seconds, double fps, unsigned long seed)
@@ -363,12 +365,86 @@ static void test_heading(void **state)
     gpm_clip_destroy(c);
 }
 
+/* The synth legs come from legik with the hinge rule (gpm_leg_ik_hinge): every knee's local
+ * rotation is a pure bend about its own X axis, as the gait is drawn (Rx(k) on a thigh that
+ * swings then twists). Through gpm_leg_ik's smallest rotation the knees took a twist of their own. */
+static void test_knee_is_a_hinge(void **state)
+{
+    (void)state;
+    for (int a = 0; a < 2; a++) {
+        gpm_clip_t *c = make(a ? GPM_SYNTH_JOG : GPM_SYNTH_WALK, 3, 30, 5);
+        const gpm_skeleton_t *s = c->skel;
+        double worst = 0, most = 0;
+        for (int side = 0; side < 2; side++) {
+            const gpm_joint_t *kn = &s->joints[gpm_skeleton_find(s, side ? "RightLeg" : "LeftLeg")];
+            for (int f = 0; f < c->nframes; f++) {
+                double L[9];
+                gpm_joint_local_rotation(kn, c->data + (size_t)f * (size_t)s->nchan, L);
+                /* L's first column is L e_x */
+                worst = fmax(worst, fabs(L[0] - 1) + fabs(L[3]) + fabs(L[6]));
+                most = fmax(most, acos(fmin(1, L[4])) * 180 / M_PI);
+            }
+        }
+        assert_true(worst < 1e-9);
+        assert_true(most > 30); /* the knees do bend */
+        gpm_clip_destroy(c);
+    }
+}
+
+/* gpm_leg_ik_hinge on the synth leg from its rest pose, over targets and twists: the ankle lands
+ * on the target and the knee bends about the hinge across the thigh turned by the twist (h = t x v
+ * for thigh t and bend direction v, against Rot(t, twist) of g across t). */
+static void test_legik_hinge(void **state)
+{
+    (void)state;
+    gpm_skeleton_t *s = gpm_synth_skeleton();
+    assert_non_null(s);
+    gpm_leg_t leg = {gpm_skeleton_find(s, "LeftUpLeg"), gpm_skeleton_find(s, "LeftLeg"), gpm_skeleton_find(s, "LeftFoot")};
+    double *fr = calloc((size_t)s->nchan, sizeof *fr), *pos = calloc((size_t)s->njoints * 12, sizeof *pos);
+    assert_non_null(fr);
+    assert_non_null(pos);
+    const double g[3] = {0.9, 0.1, -0.2}, twists[3] = {0, 0.3, -0.5};
+    const double targets[3][3] = {{9, -70, 10}, {15, -60, -20}, {5, -80, 25}};
+    int n = 0;
+    for (int ti = 0; ti < 3; ti++)
+        for (int k = 0; k < 3; k++) {
+            memset(fr, 0, (size_t)s->nchan * sizeof *fr);
+            double left = gpm_leg_ik_hinge(s, &leg, targets[k], NULL, g, twists[ti], 1.0, 0, fr);
+            assert_true(left >= 0 && left < 1e-6);
+            gpm_skeleton_fk(s, fr, pos, pos + 3 * (size_t)s->njoints);
+            const double *H = pos + 3 * leg.hip, *K = pos + 3 * leg.knee, *A = pos + 3 * leg.ankle;
+            double t[3], v[3], h[3], h0[3], th[3], want[3];
+            double lt = sqrt((K[0] - H[0]) * (K[0] - H[0]) + (K[1] - H[1]) * (K[1] - H[1]) + (K[2] - H[2]) * (K[2] - H[2]));
+            for (int i = 0; i < 3; i++) t[i] = (K[i] - H[i]) / lt;
+            assert_true(gpm_leg_bend(H, K, A, v) > 0.1);
+            h[0] = t[1] * v[2] - t[2] * v[1];
+            h[1] = t[2] * v[0] - t[0] * v[2];
+            h[2] = t[0] * v[1] - t[1] * v[0];
+            double gt = g[0] * t[0] + g[1] * t[1] + g[2] * t[2], n0 = 0;
+            for (int i = 0; i < 3; i++) n0 += (g[i] - gt * t[i]) * (g[i] - gt * t[i]);
+            for (int i = 0; i < 3; i++) h0[i] = (g[i] - gt * t[i]) / sqrt(n0);
+            th[0] = t[1] * h0[2] - t[2] * h0[1];
+            th[1] = t[2] * h0[0] - t[0] * h0[2];
+            th[2] = t[0] * h0[1] - t[1] * h0[0];
+            for (int i = 0; i < 3; i++) {
+                want[i] = cos(twists[ti]) * h0[i] + sin(twists[ti]) * th[i];
+                assert_true(fabs(h[i] - want[i]) < 1e-9);
+            }
+            n++;
+        }
+    assert_int_equal(n, 9);
+    free(fr);
+    free(pos);
+    gpm_skeleton_destroy(s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_skeleton_unchanged), cmocka_unit_test(test_deterministic_and_varied),
         cmocka_unit_test(test_walk_plants_feet),   cmocka_unit_test(test_walk_knee_phase),
         cmocka_unit_test(test_jog),                cmocka_unit_test(test_heading),
+        cmocka_unit_test(test_knee_is_a_hinge),    cmocka_unit_test(test_legik_hinge),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
