@@ -22,6 +22,22 @@ int gpm_path_is_gz(const char *path)
     return n > 3 && strcmp(path + n - 3, ".gz") == 0;
 }
 
+size_t gpm_path_stem_len(const char *path, const char *ext)
+{
+    size_t n = strlen(path), e = strlen(ext);
+    return n > e && strcmp(path + n - e, ext) == 0 ? n - e : n;
+}
+
+char *gpm_path_swap_ext(const char *path, const char *from, const char *to)
+{
+    size_t n = gpm_path_stem_len(path, from), e = strlen(to);
+    char *t = gpm_malloc(n + e + 1, 1);
+    if (!t) return NULL;
+    memcpy(t, path, n);
+    memcpy(t + n, to, e + 1);
+    return t;
+}
+
 int gpm_file_slurp(const char *path, char **out, size_t *outlen)
 {
     gzFile gz;

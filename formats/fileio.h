@@ -29,4 +29,12 @@ int gpm_file_save(const char *path, const char *data, size_t len) GPM_RESULT_USE
 /* 1 when path names a gzip file by its suffix. */
 int gpm_path_is_gz(const char *path);
 
+/* The length of path without the suffix ext (e.g. ".bvh") when it ends in it after at least one
+ * other character; strlen(path) otherwise. */
+size_t gpm_path_stem_len(const char *path, const char *ext);
+/* path with its suffix from replaced by to, or to appended when it does not end in from (the rule of
+ * gpm_path_stem_len): "C.bvh" -> "C.tsv", a composed clip's timing report beside it. Free with
+ * free(); NULL when out of memory (message recorded). */
+char *gpm_path_swap_ext(const char *path, const char *from, const char *to);
+
 #endif

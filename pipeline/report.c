@@ -506,11 +506,7 @@ static int composed_slot(const gpm_model_t *m, const int *act, const char *path,
     if ((rc = read_clip(m, path, &s->clip)) < 0) return rc;
     const char *base = strrchr(path, '/');
     if ((rc = gpm_str_puts(&s->title, base ? base + 1 : path)) < 0) return rc;
-    size_t n = strlen(path);
-    if (!(tpath = gpm_malloc(n + 5, 1))) return GPM_ENOMEM;
-    memcpy(tpath, path, n + 1);
-    if (n > 4 && strcmp(tpath + n - 4, ".bvh") == 0) tpath[n - 4] = '\0';
-    strcat(tpath, ".tsv");
+    if (!(tpath = gpm_path_swap_ext(path, ".bvh", ".tsv"))) return GPM_ENOMEM;
     FILE *fp = fopen(tpath, "r");
     s->ev = (gpm_eval_clip_t){s->title.s, s->clip, -1, -1, -1, -1, -1, 0};
     s->nwin = -1;

@@ -597,9 +597,28 @@ static void test_save_rename_failure_cleanup(void **state)
     if (k) fail_msg("temp file left after a failed rename: %s", names[0]);
 }
 
+/* A composed clip's report path: the suffix swapped only when it is one (after a name), else added. */
+static void test_path_ext(void **state)
+{
+    (void)state;
+    static const char *cases[][2] = {{"out/C.bvh", "out/C.tsv"}, {"C", "C.tsv"},
+                                     {".bvh", ".bvh.tsv"},       {"a.bvh.gz", "a.bvh.gz.tsv"},
+                                     {"x.BVH", "x.BVH.tsv"},     {"d.bvh/e", "d.bvh/e.tsv"}};
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        char *t = gpm_path_swap_ext(cases[k][0], ".bvh", ".tsv");
+        assert_non_null(t);
+        assert_string_equal(t, cases[k][1]);
+        free(t);
+    }
+    assert_int_equal(gpm_path_stem_len("walk-jog-1.bvh", ".bvh"), 10);
+    assert_int_equal(gpm_path_stem_len(".bvh", ".bvh"), 4);
+    assert_int_equal(gpm_path_stem_len("walk", ".bvh"), 4);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_path_ext),
         cmocka_unit_test(test_slurp_plain),
         cmocka_unit_test(test_slurp_empty),
         cmocka_unit_test(test_slurp_large_plain),

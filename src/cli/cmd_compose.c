@@ -48,18 +48,6 @@ static void usage(FILE *fp)
 
 enum { O_SCRIPT = 3400, O_SCRIPT_FILE, O_MAXSEC, O_NOFOOT, O_FEET, O_ANYLOOP };
 
-/* OUT.bvh -> OUT.tsv (OUT -> OUT.tsv) */
-static char *tsv_name(const char *out)
-{
-    size_t n = strlen(out);
-    char *t = malloc(n + 5);
-    if (!t) return NULL;
-    memcpy(t, out, n + 1);
-    if (n > 4 && strcmp(t + n - 4, ".bvh") == 0) t[n - 4] = '\0';
-    strcat(t, ".tsv");
-    return t;
-}
-
 int gpm_cmd_compose(int argc, char **argv)
 {
     static const struct option longopts[] = {
@@ -101,7 +89,7 @@ int gpm_cmd_compose(int argc, char **argv)
     gpm_compose_script_t *sc = NULL;
     gpm_compose_t *res = NULL;
     gpm_str_t tsv = GPM_STR_INIT, sum = GPM_STR_INIT;
-    char *text = NULL, *tpath = tsv_name(co.out);
+    char *text = NULL, *tpath = gpm_path_swap_ext(co.out, ".bvh", ".tsv"); /* OUT.tsv beside OUT.bvh */
     size_t len;
     if (!tpath) {
         r = GPM_ENOMEM;

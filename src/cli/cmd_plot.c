@@ -89,17 +89,19 @@ static int written_clip(const gpm_model_t *m, int p, const char *dir, gpm_clip_t
 /* The strip of the composed clip at path (its timing report beside it, as gpmgm eval reads it). */
 static int strip_composed(const gpm_model_t *m, const char *path, gpm_plot_opts_t *o, gpm_str_t *s)
 {
-    size_t l = strlen(path);
     int rc, *seq_at = NULL, *path_at = NULL;
-    char tsv[4096];
-    if (l < 5 || strcmp(path + l - 4, ".bvh") != 0 || l >= sizeof tsv)
+    if (gpm_path_stem_len(path, ".bvh") == strlen(path))
         return gpm_error(GPM_EUSAGE, "%s: expected a composed clip C.bvh (its timing report C.tsv beside it)", path);
-    snprintf(tsv, sizeof tsv, "%.*s.tsv", (int)(l - 4), path);
+    char *tsv = gpm_path_swap_ext(path, ".bvh", ".tsv");
+    if (!tsv) return GPM_ENOMEM;
     gpm_bvh_read_opts_t ro;
     gpm_bvh_read_opts_init(&ro);
     ro.up = m->skel ? m->skel->up : -1;
     gpm_clip_t *c = NULL;
-    if ((rc = gpm_bvh_read(path, &ro, &c)) < 0) return rc;
+    if ((rc = gpm_bvh_read(path, &ro, &c)) < 0) {
+        free(tsv);
+        return rc;
+    }
     if (!(seq_at = malloc(((size_t)c->nframes + 1) * sizeof *seq_at)) ||
         !(path_at = malloc(((size_t)c->nframes + 1) * sizeof *path_at)))
         rc = gpm_error(GPM_ENOMEM, "out of memory");
@@ -109,6 +111,7 @@ static int strip_composed(const gpm_model_t *m, const char *path, gpm_plot_opts_
     if (rc >= 0) rc = gpm_plot_strip_clip(m, c, seq_at, path_at, o, s);
     free(seq_at);
     free(path_at);
+    free(tsv);
     gpm_clip_destroy(c);
     return rc;
 }
