@@ -13,6 +13,7 @@
 #include "eval.h"
 #include "export.h"
 #include "feature.h"
+#include "fileio.h"
 #include "footplant.h"
 #include "model_lookup.h"
 #include "tsv.h"
@@ -52,6 +53,14 @@ static int source_frame(const gpm_model_t *m, int s, int r, double *t, const cha
     gpm_model_seq_frame(&m->seq[s], m->layout.frame_time, r, &f, t);
     if (m->seq[s].source) *src = (slash = strrchr(m->seq[s].source, '/')) ? slash + 1 : m->seq[s].source;
     return f;
+}
+
+/* Path p's name as compose's notes and reports write it: export's clip name without ".bvh". */
+static int path_name(const gpm_model_t *m, int p, char *buf, size_t size)
+{
+    int rc = gpm_export_clip_name(m, p, buf, size);
+    if (rc >= 0) buf[gpm_path_stem_len(buf, ".bvh")] = '\0';
+    return rc;
 }
 
 static int is_sep(int c) { return c == ',' || c == ';' || c == '\n'; }
@@ -449,8 +458,7 @@ static int loop_check(const gpm_model_t *m, const gpm_compose_opts_t *o, const i
         unsigned f = e->clips[i].fails & bad;
         if (!f) continue;
         usable[which[i]] = (unsigned char)(FLAWED_BIT | f);
-        size_t l = strlen(names[i]);
-        if (l > 4) names[i][l - 4] = '\0';
+        names[i][gpm_path_stem_len(names[i], ".bvh")] = '\0';
         if ((rc = gpm_str_printf(dropped, "%s%s (%s%s%s%s", dropped->l ? ", " : "", names[i],
                                  f & GPM_EVAL_FAIL_SEAM ? "seam " : "", f & GPM_EVAL_FAIL_SMOOTH ? "smooth " : "",
                                  f & GPM_EVAL_FAIL_FOOT ? "foot " : "", f & GPM_EVAL_FAIL_FLOOR ? "floor " : "")) < 0)
@@ -863,7 +871,7 @@ int gpm_compose_run(const gpm_model_t *m, const gpm_compose_script_t *sc, const 
         }
         if (flawed[k] >= 0) {
             char pn[256] = "?";
-            if (gpm_export_clip_name(m, flawed[k], pn, sizeof pn) == 0 && strlen(pn) > 4) pn[strlen(pn) - 4] = '\0';
+            if (path_name(m, flawed[k], pn, sizeof pn) < 0) snprintf(pn, sizeof pn, "?");
             size_t l = strlen(S->note);
             static const char *what[] = {"seam", "smoothness", "foot", "floor"};
             char checks[64] = "";
@@ -994,10 +1002,7 @@ int gpm_compose_tsv(const gpm_compose_t *c, const gpm_model_t *m, gpm_str_t *out
     for (int k = 0; k < c->nsteps; k++) {
         const gpm_compose_result_t *S = &c->steps[k];
         char name[256] = "-", rd[32] = "once";
-        if (S->path_in >= 0 && gpm_export_clip_name(m, S->path_in, name, sizeof name) == 0) {
-            size_t l = strlen(name);
-            if (l > 4) name[l - 4] = '\0'; /* the path, not a file */
-        }
+        if (S->path_in >= 0 && path_name(m, S->path_in, name, sizeof name) < 0) snprintf(name, sizeof name, "-");
         if (S->req_seconds >= 0) snprintf(rd, sizeof rd, "%.3f", S->req_seconds);
         if ((rc = gpm_str_printf(out, "%d\t%s\t%.3f\t%.3f\t%s\t%.3f\t%d\t%d\t%s\t%d\t%d\t%s\t", k + 1,
                                  c->script[k].action, S->req_start, S->first * c->frame_time, rd,
@@ -1008,8 +1013,7 @@ int gpm_compose_tsv(const gpm_compose_t *c, const gpm_model_t *m, gpm_str_t *out
         for (int j = 0; j < c->nseams; j++) {
             if (c->seam_first[j] < S->first || c->seam_first[j] >= S->first + S->nframes) continue;
             char pn[256];
-            if ((rc = gpm_export_clip_name(m, c->seam_path[j], pn, sizeof pn)) < 0) return rc;
-            if (strlen(pn) > 4) pn[strlen(pn) - 4] = '\0';
+            if ((rc = path_name(m, c->seam_path[j], pn, sizeof pn)) < 0) return rc;
             if ((rc = gpm_str_printf(out, "%s%d:%d:%s", np++ ? "," : "", c->seam_first[j] + 1, c->seam_len[j], pn)) < 0)
                 return rc;
         }
@@ -1040,8 +1044,7 @@ int gpm_compose_summary(const gpm_compose_t *c, const gpm_model_t *m, gpm_str_t 
          * mixes two poses whose feet stand apart): the cleanup holds the foot there instead */
         int j = seam_at(c, c->foot_shift_frame);
         char pn[256] = "";
-        if (j >= 0 && gpm_export_clip_name(m, c->seam_path[j], pn, sizeof pn) == 0 && strlen(pn) > 4)
-            pn[strlen(pn) - 4] = '\0';
+        if (j >= 0 && path_name(m, c->seam_path[j], pn, sizeof pn) < 0) pn[0] = '\0';
         if ((rc = gpm_str_printf(out, " (the largest correction %.1f mm, at %.2f s%s%s: the motion there slid a "
                                       "planted foot that far)",
                                  c->foot_shift_mm, c->foot_shift_frame * c->frame_time, pn[0] ? ", in " : "", pn)) < 0)
@@ -1094,8 +1097,8 @@ static int report_paths(const gpm_model_t *m, const gpm_clip_t *clip, const gpm_
             int path = -1;
             for (int q = 0; nm && q < m->npaths && path < 0; q++) {
                 char buf[256];
-                if (gpm_export_clip_name(m, q, buf, sizeof buf) < 0) continue;
-                size_t bl = strlen(buf) - 4;
+                if (path_name(m, q, buf, sizeof buf) < 0) continue;
+                size_t bl = strlen(buf);
                 if (bl == (size_t)(end - nm) && strncmp(buf, nm, bl) == 0) path = q;
             }
             if (first < 1 || len < 1 || !nm || first - 1 + len > clip->nframes || path < 0 ||
@@ -1211,7 +1214,7 @@ int gpm_compose_windows(const gpm_model_t *m, const gpm_clip_t *clip, const char
             goto done;
         }
         memcpy(W->clip->data, clip->data + (size_t)a * (size_t)nch, (size_t)(b - a) * (size_t)nch * sizeof(double));
-        if (gpm_export_clip_name(m, seam[k][2], pn, sizeof pn) == 0 && strlen(pn) > 4) pn[strlen(pn) - 4] = '\0';
+        if (path_name(m, seam[k][2], pn, sizeof pn) < 0) snprintf(pn, sizeof pn, "?");
         snprintf(buf, sizeof buf, "%s seam %d (%s)", clip_name, k + 1, pn);
         W->name = gpm_strdup(buf);
         W->source_seq = m->paths[seam[k][2]].from;
