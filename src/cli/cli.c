@@ -376,6 +376,15 @@ int gpm_cli_time_opt(const char *cmd, const char *name, const char *arg, long lo
     return -1;
 }
 
+int gpm_cli_time_frames(double seconds, double frame_time, int lo, int *frames)
+{
+    if (seconds < 0) return 0;
+    if (!(frame_time > 0)) return -1;
+    long f = lround(seconds / frame_time);
+    *frames = f < lo ? lo : (int)f;
+    return 0;
+}
+
 /* The subcommand, for messages: the second word of the command line. */
 static const char *command_name(void)
 {

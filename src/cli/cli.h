@@ -104,6 +104,10 @@ int gpm_cli_int_opt(const char *cmd, const char *name, const char *arg, long lo,
  * *frames set, *seconds = -1). 0 ok, -1 bad (usage printed, naming the flag and the forms). */
 int gpm_cli_time_opt(const char *cmd, const char *name, const char *arg, long lo, long hi, double max_seconds,
                      int *frames, double *seconds);
+/* A time flag's seconds (gpm_cli_time_opt's *seconds; < 0: given in frames, nothing to do) as
+ * frames at the model's frame_time, rounded, at least lo, into *frames. 0, or -1 (no message: the
+ * caller names its flag) when frame_time is not positive (a model that does not record its rate). */
+int gpm_cli_time_frames(double seconds, double frame_time, int lo, int *frames);
 /* Up-front checks of outputs, so a long run does not fail at its end: the folder of file path
  * (what = the option naming it, "-o") exists and can be written ("-" passes; with create, a
  * folder the command will create passes too), or folder dir can be created (its nearest existing

@@ -194,12 +194,9 @@ int gpm_cmd_plot(int argc, char **argv)
     char wname[256];
     gpm_str_t s = GPM_STR_INIT;
     if ((r = gpm_model_load(argv[optind], &m)) < 0) goto fail;
-    if (lead_s >= 0) {
-        if (!(m->layout.frame_time > 0)) {
-            gpm_model_destroy(&m);
-            return gpm_cli_usage(CMD, "--lead in seconds needs the model's frame rate, which it does not record");
-        }
-        o.lead = (int)lround(lead_s / m->layout.frame_time);
+    if (gpm_cli_time_frames(lead_s, m->layout.frame_time, 0, &o.lead) < 0) {
+        gpm_model_destroy(&m);
+        return gpm_cli_usage(CMD, "--lead in seconds needs the model's frame rate, which it does not record");
     }
     if (cands) {
         if ((r = gpm_model_load(cands, &cm)) < 0) goto fail;

@@ -87,13 +87,9 @@ int gpm_cmd_simulate(int argc, char **argv)
         gpm_model_destroy(&m);
         return gpm_cli_usage(CMD, "--from-latent has %d values, the model's latent space has %d", so.use_latent, q);
     }
-    if (steps_s >= 0) {
-        double ft = m->layout.frame_time;
-        if (!(ft > 0)) {
-            gpm_model_destroy(&m);
-            return gpm_cli_usage(CMD, "--steps in seconds needs the model's frame rate, which it does not record");
-        }
-        so.steps = steps_s / ft < 1 ? 1 : (int)lround(steps_s / ft);
+    if (gpm_cli_time_frames(steps_s, m->layout.frame_time, 1, &so.steps) < 0) {
+        gpm_model_destroy(&m);
+        return gpm_cli_usage(CMD, "--steps in seconds needs the model's frame rate, which it does not record");
     }
     int row;
     if (!so.use_latent && gpm_simulate_start_row(m, &so, &row) < 0) {

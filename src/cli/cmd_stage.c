@@ -296,13 +296,9 @@ static int resolve_secs(const time_secs_t *ts, double frame_time, gpm_pipeline_o
 {
     const double *sec[4] = {&ts->S, &ts->min_separation, &ts->lead_in, &ts->lead_out};
     int *fr[4] = {&o->S, &o->endpoints.min_separation, &o->lead_in, &o->lead_out};
-    for (int k = 0; k < 4; k++) {
-        if (*sec[k] < 0) continue;
-        if (!(frame_time > 0)) return gpm_error(GPM_EDATA, "a time in seconds needs the model's frame rate, which it does not record");
-        double f = *sec[k] / frame_time;
-        *fr[k] = (int)lround(f);
-        if (k == 0 && *fr[k] < 1) *fr[k] = 1;
-    }
+    for (int k = 0; k < 4; k++)
+        if (gpm_cli_time_frames(*sec[k], frame_time, k == 0 ? 1 : 0, fr[k]) < 0)
+            return gpm_error(GPM_EDATA, "a time in seconds needs the model's frame rate, which it does not record");
     return 0;
 }
 
