@@ -67,16 +67,6 @@ int gpm_constrain_pairs(const gpm_model_t *m, int (**pairs)[2], int *npairs)
     return 0;
 }
 
-/* The residuals of the model's own GPs: a sparse model's through its approximation with its
- * inducing inputs U (sgp.h, O(n m^2)), so the figures hold at the sizes a sparse model is for. */
-static int residuals_sq_model(const gpm_model_t *m, const gpm_kernel_t *k, double beta, const gpm_mat_t *U, const gpm_mat_t *X,
-                              const gpm_mat_t *T, double *fit, double *loo)
-{
-    if (!m->approx) return gpm_gp_residuals_sq(k, beta, X, T, fit, loo);
-    return gpm_sgp_residuals_sq(k, m->approx, X->data, X->ld, X->rows, U->data, U->ld, U->rows, X->cols, T->data, T->ld,
-                                T->cols, fit, loo);
-}
-
 int gpm_constrain_figures(const gpm_model_t *m, int npairs, const int (*pairs)[2], gpm_constrain_figures_t *out)
 {
     int q = m->X.cols, D = m->Y.cols, N = m->X.rows, rc = 0, np = 0;
@@ -94,7 +84,7 @@ int gpm_constrain_figures(const gpm_model_t *m, int npairs, const int (*pairs)[2
     for (int c = 0; c < D; c++)
         for (int i = 0; i < N; i++) GPM_AT(&Yc, i, c) -= mean[c];
     gpm_kernel_t ko = {GPM_KERNEL_RBF, {m->theta[0], m->theta[1], m->theta[2], 0}};
-    if ((rc = residuals_sq_model(m, &ko, m->theta[2], &m->U, &m->X, &Yc, fo, ro)) < 0) goto done;
+    if ((rc = gpm_gp_residuals_sq_approx(&ko, m->approx, m->theta[2], &m->X, &m->U, m->U.rows, &Yc, fo, ro)) < 0) goto done;
     if ((rc = gpm_model_dynamics_pairs(m, &pin, &pout, &np)) < 0) goto done;
     if ((rc = gpm_mat_init(&Xin, np, q)) < 0 || (rc = gpm_mat_init(&Xout, np, q)) < 0) goto done;
     for (int c = 0; c < q; c++)
@@ -103,7 +93,7 @@ int gpm_constrain_figures(const gpm_model_t *m, int npairs, const int (*pairs)[2
             GPM_AT(&Xout, i, c) = GPM_AT(&m->X, pout[i], c);
         }
     gpm_kernel_t kd = {GPM_KERNEL_LIN_RBF, {m->thetad[0], m->thetad[1], m->thetad[2], m->thetad[3]}};
-    if ((rc = residuals_sq_model(m, &kd, m->thetad[3], &m->Ud, &Xin, &Xout, fd, rd)) < 0) goto done;
+    if ((rc = gpm_gp_residuals_sq_approx(&kd, m->approx, m->thetad[3], &Xin, &m->Ud, m->Ud.rows, &Xout, fd, rd)) < 0) goto done;
     /* the figures hold 16 actions: any beyond share the last slot */
     if (!(sact = gpm_malloc((size_t)m->nseq + 1, sizeof(int)))) { rc = GPM_ENOMEM; goto done; }
     if ((rc = gpm_model_seq_actions(m, sact)) < 0) goto done;

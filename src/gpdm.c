@@ -407,6 +407,14 @@ done:
     return rc;
 }
 
+int gpm_gp_residuals_sq_approx(const gpm_kernel_t *k, int approx, double beta, const gpm_mat_t *X, const gpm_mat_t *U,
+                               int nu, const gpm_mat_t *T, double *fit, double *loo)
+{
+    if (!approx) return gpm_gp_residuals_sq(k, beta, X, T, fit, loo);
+    return gpm_sgp_residuals_sq(k, approx, X->data, X->ld, X->rows, U->data, U->ld, nu, X->cols, T->data, T->ld, T->cols,
+                                fit, loo);
+}
+
 /* The sum of r over sequence s's rows (pairs 0) or over its dynamics pairs (pairs 1, in
  * gather_pairs' order: pair t of sequence s has input row t + s). */
 static double seq_sum(const gpm_gpdm_t *m, int s, int pairs, const double *r)
@@ -432,10 +440,7 @@ int gpm_gpdm_holdout_errors(const gpm_gpdm_t *m, double err[4])
     double er = 0, vr = 0, es = 0, vs = 0;
     err[2] = err[3] = 0;
     /* a sparse fit is scored by its own approximation (sgp.h, O(N M^2)) */
-    if ((rc = m->approx ? gpm_sgp_residuals_sq(&ko, m->approx, m->X.data, m->X.ld, N, m->U.data, m->U.ld, m->nind, q, m->Y.data,
-                                               m->Y.ld, m->D, NULL, r)
-                        : gpm_gp_residuals_sq(&ko, m->theta[2], &m->X, &m->Y, NULL, r)) < 0)
-        goto done;
+    if ((rc = gpm_gp_residuals_sq_approx(&ko, m->approx, m->theta[2], &m->X, &m->U, m->nind, &m->Y, NULL, r)) < 0) goto done;
     for (int i = 0; i < N; i++) er += r[i];
     for (int d = 0; d < m->D; d++) vr += cblas_ddot(N, m->Y.data + (size_t)d * (size_t)m->Y.ld, 1, m->Y.data + (size_t)d * (size_t)m->Y.ld, 1);
     for (int i = 0; i < N; i++) {
@@ -443,9 +448,7 @@ int gpm_gpdm_holdout_errors(const gpm_gpdm_t *m, double err[4])
         for (int d = 0; d < m->D; d++) v[i] += GPM_AT(&m->Y, i, d) * GPM_AT(&m->Y, i, d);
     }
     for (int s = 0; s < S; s++) err[2] += seq_sum(m, s, 0, r) / seq_sum(m, s, 0, v) / S;
-    if ((rc = m->approx ? gpm_sgp_residuals_sq(&kd, m->approx, Xin.data, Xin.ld, M, m->Ud.data, m->Ud.ld, m->nindd, q, Xout.data,
-                                               Xout.ld, q, NULL, r)
-                        : gpm_gp_residuals_sq(&kd, m->thetad[3], &Xin, &Xout, NULL, r)) < 0)
+    if ((rc = gpm_gp_residuals_sq_approx(&kd, m->approx, m->thetad[3], &Xin, &m->Ud, m->nindd, &Xout, NULL, r)) < 0)
         goto done;
     for (int i = 0; i < M; i++) es += r[i];
     for (int c = 0; c < q; c++)

@@ -255,6 +255,11 @@ int gpm_gpdm_fit(gpm_gpdm_t *m, const gpm_gpdm_opts_t *o, gpm_gpdm_fit_t *res) G
  * Returns 0, GPM_ENUM (kernel not positive definite after jitter) or GPM_ENOMEM. */
 int gpm_gp_residuals_sq(const gpm_kernel_t *k, double beta, const gpm_mat_t *X, const gpm_mat_t *T, double *fit,
                         double *loo) GPM_RESULT_USED;
+/* The same for a model's own GP: approx GPM_APPROX_DENSE (0) is gpm_gp_residuals_sq, any other
+ * its sparse approximation with the first nu rows of U as inducing inputs (sgp.h's
+ * gpm_sgp_residuals_sq, O(n nu^2)), so the figures hold at the sizes a sparse model is for. */
+int gpm_gp_residuals_sq_approx(const gpm_kernel_t *k, int approx, double beta, const gpm_mat_t *X, const gpm_mat_t *U,
+                               int nu, const gpm_mat_t *T, double *fit, double *loo) GPM_RESULT_USED;
 
 /* Held-out score of m's current latent points and hyperparameters: ln of the pooled held-out
  * reconstruction error (sum over frames of the leave-one-out |y_t - E[f_O(x_t)]|^2 over the sum of
