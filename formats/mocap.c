@@ -34,6 +34,7 @@ int gpm_mocap_kind(const char *path)
     if (ends_with_nocase(path, n, ".bvh")) return GPM_MOCAP_BVH;
     if (ends_with_nocase(path, n, ".amc")) return GPM_MOCAP_AMC;
     if (ends_with_nocase(path, n, ".asf")) return GPM_MOCAP_ASF;
+    if (ends_with_nocase(path, n, ".xml")) return GPM_MOCAP_MODEL;
     return GPM_MOCAP_UNKNOWN;
 }
 

@@ -15,7 +15,9 @@ typedef struct {
     int up;            /* up axis 0/1/2 (--up), -1 = detect */
 } gpm_mocap_opts_t;
 
-enum { GPM_MOCAP_UNKNOWN = 0, GPM_MOCAP_BVH, GPM_MOCAP_AMC, GPM_MOCAP_ASF };
+/* GPM_MOCAP_MODEL: a gpmgm model file (.xml), no motion, named so that every command that takes
+ * either tells them apart by one rule. */
+enum { GPM_MOCAP_UNKNOWN = 0, GPM_MOCAP_BVH, GPM_MOCAP_AMC, GPM_MOCAP_ASF, GPM_MOCAP_MODEL };
 
 void gpm_mocap_opts_init(gpm_mocap_opts_t *o);
 /* The kind of file by its name (ignoring a .gz suffix and case). */

@@ -109,13 +109,6 @@ static void print_info(const char *spec, const gpm_clip_t *c)
     else printf("height\t%.6g units (median over frames; rest pose %.6g)\n", hf, h);
 }
 
-static int is_model_path(const char *spec)
-{
-    size_t n = strlen(spec);
-    if (n > 3 && strcmp(spec + n - 3, ".gz") == 0) n -= 3;
-    return n > 4 && strncmp(spec + n - 4, ".xml", 4) == 0;
-}
-
 static int print_model(const char *path)
 {
     gpm_model_t *m = NULL;
@@ -230,11 +223,11 @@ int gpm_cmd_info(int argc, char **argv)
     if (optind >= argc) return gpm_cli_usage("info", "expected at least one clip");
     if (positions && argc - optind != 1) return gpm_cli_usage("info", "--positions takes exactly one clip");
     if (positions && (rc = gpm_cli_check_out_file("info", "--positions", positions, 0)) != 0) return rc;
-    if (positions && is_model_path(argv[optind]))
+    if (positions && gpm_mocap_kind(argv[optind]) == GPM_MOCAP_MODEL)
         return gpm_cli_usage("info", "--positions takes a clip, not a model file");
     for (int i = optind; i < argc; i++) {
         gpm_clip_t *clip = NULL;
-        if (is_model_path(argv[i])) {
+        if (gpm_mocap_kind(argv[i]) == GPM_MOCAP_MODEL) {
             if (i > optind) printf("\n");
             if ((rc = print_model(argv[i])) < 0) status = gpm_cli_fail("info", rc);
             continue;
