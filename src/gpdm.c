@@ -451,15 +451,15 @@ int gpm_gpdm_holdout_errors(const gpm_gpdm_t *m, double err[4])
     if ((rc = gpm_gp_residuals_sq_approx(&kd, m->approx, m->thetad[3], &Xin, &m->Ud, m->nindd, &Xout, NULL, r)) < 0)
         goto done;
     for (int i = 0; i < M; i++) es += r[i];
+    /* each step's square once, into the pooled and the per-row denominators (each summed in its
+     * old order) */
+    for (int i = 0; i < M; i++) v[i] = 0;
     for (int c = 0; c < q; c++)
         for (int i = 0; i < M; i++) {
             double st = GPM_AT(&Xout, i, c) - GPM_AT(&Xin, i, c);
             vs += st * st;
+            v[i] += st * st;
         }
-    for (int i = 0; i < M; i++) {
-        v[i] = 0;
-        for (int c = 0; c < q; c++) v[i] += (GPM_AT(&Xout, i, c) - GPM_AT(&Xin, i, c)) * (GPM_AT(&Xout, i, c) - GPM_AT(&Xin, i, c));
-    }
     for (int s = 0; s < S; s++) err[3] += seq_sum(m, s, 1, r) / seq_sum(m, s, 1, v) / S;
     if (!(er > 0 && vr > 0 && es > 0 && vs > 0) || !isfinite(er + vr + es + vs)) {
         rc = gpm_error(GPM_ENUM, "held-out score: degenerate errors (reconstruction %g over %g, one-step %g over %g)", er, vr, es, vs);
