@@ -360,10 +360,11 @@ static void put_try(char *buf, size_t n, size_t *len, const gpm_constrain_try_t 
 /* The search of --constrain-weight auto: the fit's reachability and the unconstrained refit's
  * figures to compare with, then each weight from the same start until one meets (a), (b), (c). */
 static int search(gpm_model_t *m, const gpm_pipeline_opts_t *o, const int *starts, const gpm_gpdm_llr_t *llr, int npairs,
-                  const int (*cp)[2], const double *ladder, int nl, const gpm_particles_opts_t *po, gpm_constrain_search_t *out)
+                  const int (*cp)[2], const double *ladder, int nl, const gpm_particles_opts_t *po, gpm_constrain_search_t *out,
+                  gpm_constrain_figures_t *kept, int *have_kept)
 {
     state_t start = {GPM_MAT_INIT, NULL, {0}, {0}}, best = {GPM_MAT_INIT, NULL, {0}, {0}};
-    gpm_constrain_figures_t before, after;
+    gpm_constrain_figures_t before, after, best_fig;
     gpm_constrain_criterion_t c;
     gpm_constrain_reach_t fit_reach;
     gpm_particles_result_t *pr = gpm_malloc(2, sizeof *pr); /* the fit's, a weight's: 2 KB each */
@@ -371,6 +372,7 @@ static int search(gpm_model_t *m, const gpm_pipeline_opts_t *o, const int *start
     int rc, have_best = 0;
     memset(out, 0, sizeof *out);
     out->chosen = -1;
+    *have_kept = 0;
     if (!pr) return GPM_ENOMEM;
     if (nl > GPM_CONSTRAIN_LADDER_MAX) { rc = gpm_error(GPM_EUSAGE, "constrain: %d weights, at most %d", nl, GPM_CONSTRAIN_LADDER_MAX); goto done; }
     if ((rc = gpm_model_actions(m, labels, NULL)) < 0) goto done;
@@ -405,10 +407,14 @@ static int search(gpm_model_t *m, const gpm_pipeline_opts_t *o, const int *start
             put_try(line, sizeof line, &len, t, labels);
             gpm_log(GPM_LOG_INFO, "[gpmgm constrain] %s", line);
         }
-        if (t->met) out->chosen = k;
-        else if (ladder[k] == GPM_CONSTRAIN_WEIGHT_DEFAULT) {
+        if (t->met) {
+            out->chosen = k;
+            *kept = after;
+            *have_kept = 1;
+        } else if (ladder[k] == GPM_CONSTRAIN_WEIGHT_DEFAULT) {
             if ((rc = state_save(m, &best)) < 0) goto done;
             have_best = 1;
+            best_fig = after;
         }
     }
     /* One message at the level the default verbosity shows (the user asked for the choice, and it
@@ -437,8 +443,14 @@ static int search(gpm_model_t *m, const gpm_pipeline_opts_t *o, const int *start
         gpm_log(GPM_LOG_WARN, "%s", sum);
     }
     if (out->chosen < 0) {
-        if (have_best) state_load(m, &best);
-        else {
+        if (have_best) {
+            state_load(m, &best);
+            /* the state holds no inducing inputs: a sparse model's figures are taken anew */
+            if (!m->approx) {
+                *kept = best_fig;
+                *have_kept = 1;
+            }
+        } else {
             /* the default is not on this ladder: refit with it */
             state_load(m, &start);
             rc = refit_once(m, o, starts, llr, npairs, cp, out->weight);
@@ -460,7 +472,8 @@ done:
 static int stage(gpm_model_t *m, const gpm_pipeline_opts_t *o, const double *ladder, int nl, const gpm_particles_opts_t *po,
                  gpm_constrain_search_t *out)
 {
-    int (*pairs)[2] = NULL, npairs = 0, rc, *starts = NULL, have_llr = 0;
+    int (*pairs)[2] = NULL, npairs = 0, rc, *starts = NULL, have_llr = 0, have_fig = 0;
+    gpm_constrain_figures_t f;
     gpm_gpdm_llr_t llr;
     memset(&llr, 0, sizeof llr);
     if (m->stage != GPM_STAGE_ENDPOINTS)
@@ -475,7 +488,7 @@ static int stage(gpm_model_t *m, const gpm_pipeline_opts_t *o, const double *lad
     const int (*cp)[2] = (const int (*)[2])pairs;
     double weight = o->constrain_weight > 0 ? o->constrain_weight : GPM_CONSTRAIN_WEIGHT_DEFAULT;
     if (ladder && npairs > 0) {
-        if ((rc = search(m, o, starts, &llr, npairs, cp, ladder, nl, po, out)) < 0) goto done;
+        if ((rc = search(m, o, starts, &llr, npairs, cp, ladder, nl, po, out, &f, &have_fig)) < 0) goto done;
         weight = out->weight;
     } else {
         if (ladder) weight = GPM_CONSTRAIN_WEIGHT_DEFAULT; /* auto without pairs: nothing to choose */
@@ -497,11 +510,10 @@ static int stage(gpm_model_t *m, const gpm_pipeline_opts_t *o, const double *lad
     }
     m->nconstraints = npairs;
     m->stage = GPM_STAGE_CONSTRAINED;
-    /* the figures cost held-out GP solves: only when asked for (-v); a sparse model's are its own
-     * approximation's, O(N M^2) */
+    /* the figures cost held-out GP solves: only when asked for (-v), and not again for the state
+     * the auto search measured and kept; a sparse model's are its own approximation's, O(N M^2) */
     if (npairs > 0 && gpm_log_get_level() >= GPM_LOG_DEBUG) {
-        gpm_constrain_figures_t f;
-        if ((rc = gpm_constrain_figures(m, npairs, cp, &f)) < 0) goto done;
+        if (!have_fig && (rc = gpm_constrain_figures(m, npairs, cp, &f)) < 0) goto done;
         gpm_log(GPM_LOG_DEBUG, "[gpmgm constrain] pairs at most %.4g apart (mean %.4g), median nearest-neighbour spacing %.4g",
                 f.pair_max, f.pair_mean, f.nn_median);
         for (int a = 0; a < f.nactions; a++)
