@@ -227,13 +227,20 @@ void gpm_cli_apply(const gpm_common_opts_t *o)
     openblas_set_num_threads(o->threads);
 }
 
+/* "gpmgm CMD: message" on stderr, after anything stdout still holds, without its line's end */
+static void say(const char *cmd, const char *fmt, va_list ap) GPM_FORMAT(2, 0);
+static void say(const char *cmd, const char *fmt, va_list ap)
+{
+    fflush(stdout);
+    fprintf(stderr, "gpmgm %s: ", cmd);
+    vfprintf(stderr, fmt, ap);
+}
+
 void gpm_cli_error(const char *cmd, const char *fmt, ...)
 {
     va_list ap;
-    fflush(stdout);
-    fprintf(stderr, "gpmgm %s: ", cmd);
     va_start(ap, fmt);
-    vfprintf(stderr, fmt, ap);
+    say(cmd, fmt, ap);
     va_end(ap);
     fputc('\n', stderr);
 }
@@ -264,10 +271,8 @@ int gpm_cli_bad_option(const char *cmd, char **argv)
 int gpm_cli_usage(const char *cmd, const char *fmt, ...)
 {
     va_list ap;
-    fflush(stdout);
-    fprintf(stderr, "gpmgm %s: ", cmd);
     va_start(ap, fmt);
-    vfprintf(stderr, fmt, ap);
+    say(cmd, fmt, ap);
     va_end(ap);
     fprintf(stderr, "\n(see 'gpmgm help %s')\n", cmd);
     return GPM_EXIT_USAGE;
