@@ -41,6 +41,7 @@ void gpm_track_opts_init(gpm_track_opts_t *o)
     o->lik_sigma = 20.0;
     o->window = 0.5;
     o->diagnose = 1;
+    o->estimate = GPM_TRACK_EST_AUTO;
 }
 
 int gpm_track_opts_check(const gpm_track_opts_t *o)
@@ -67,8 +68,8 @@ int gpm_track_opts_check(const gpm_track_opts_t *o)
         return gpm_error(GPM_EUSAGE, "diffusion range: expected 0 < LO <= HI <= 128 LO, found %g,%g", o->diffusion_lo,
                          o->diffusion_hi);
     if (!(o->window >= 0) || !isfinite(o->window)) return gpm_error(GPM_EUSAGE, "window: expected seconds >= 0, found %g", o->window);
-    if (o->estimate != GPM_TRACK_EST_LATENT && o->estimate != GPM_TRACK_EST_POSE)
-        return gpm_error(GPM_EUSAGE, "estimate: expected latent or pose");
+    if (o->estimate != GPM_TRACK_EST_LATENT && o->estimate != GPM_TRACK_EST_POSE && o->estimate != GPM_TRACK_EST_AUTO)
+        return gpm_error(GPM_EUSAGE, "estimate: expected auto, latent or pose");
     return 0;
 }
 
@@ -255,6 +256,8 @@ int gpm_tracker_init(const gpm_model_t *m, const gpm_track_opts_t *o, gpm_tracke
     gpm_tracker_t *t = gpm_calloc(1, sizeof *t);
     if (!t) return GPM_ENOMEM;
     t->o = *o;
+    if (t->o.estimate == GPM_TRACK_EST_AUTO)
+        t->o.estimate = t->o.likelihood == GPM_TRACK_DIRECT ? GPM_TRACK_EST_POSE : GPM_TRACK_EST_LATENT;
     const char *step = "maps";
     if ((rc = gpm_prior_init(m, GPM_PRIOR_AUTO, &t->prior)) < 0) goto fail;
     if ((rc = gpm_prior_ws_init(t->prior, o->particles, &t->ws)) < 0) goto fail;

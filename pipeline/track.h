@@ -5,7 +5,8 @@
  * predictive noise, x' = mean_D(x) + sqrt(var_D(x) + 1/beta_D + (diffusion * spacing)^2) e,
  * e ~ N(0, I) (beta_D the dynamics noise precision, spacing below; diffusion 0 is the paper's
  * filter), is weighted against the frame's observation, and the particles are resampled
- * systematically (src/particle.h); the estimate is f_O of the weighted mean. At the first frame
+ * systematically (src/particle.h); the estimate is the weighted mean of the particles' f_O poses
+ * (or f_O of their weighted mean: gpm_track_estimate_t). At the first frame
  * the particles are drawn from the model's training latent points weighted by the same
  * likelihood, each moved by N(0, (spacing/2)^2) so that no two coincide.
  *
@@ -59,7 +60,10 @@ typedef enum { GPM_TRACK_3D = 0, GPM_TRACK_2D = 1 } gpm_track_features_t;
  * clips of one run draw independent streams and a clip's figures do not depend on the others. */
 uint64_t gpm_track_seed(unsigned long seed, const char *name);
 typedef enum { GPM_TRACK_REGRESS = 0, GPM_TRACK_DIRECT = 1 } gpm_track_lik_t;
-typedef enum { GPM_TRACK_EST_LATENT = 0, GPM_TRACK_EST_POSE = 1 } gpm_track_estimate_t;
+/* AUTO: POSE with the direct likelihood (it has every particle's pose already, and tracks better
+ * there: README "Tracking"), LATENT with the paper's regress likelihood, whose broad weights
+ * average poses round a cycle's curve towards its inside (tests/test_track.c test_cycle_tracks). */
+typedef enum { GPM_TRACK_EST_LATENT = 0, GPM_TRACK_EST_POSE = 1, GPM_TRACK_EST_AUTO = 2 } gpm_track_estimate_t;
 
 /* The least share of the adaptive proposal's every level: 5%, about 13 of 256 particles, enough
  * that a jump is caught by some of them in the frame it happens. */
@@ -87,7 +91,7 @@ typedef struct {
     gpm_track_estimate_t estimate; /* the frame's pose: f_O of the particles' weighted mean, or
                                     * the weighted mean of their f_O poses (the posterior mean of
                                     * the pose, which a posterior split between two actions or a
-                                    * path does not pull onto a point between them) [latent] */
+                                    * path does not pull onto a point between them) [auto] */
 } gpm_track_opts_t;
 
 void gpm_track_opts_init(gpm_track_opts_t *o);

@@ -431,6 +431,10 @@ static void test_estimate_pose(void **st)
             assert_true(e[1][jump][k] <= 1.02 * e[0][jump][k]);
         }
     assert_true(e[1][1][1] < 0.7 * e[0][1][1]);
+    /* the default, auto, is the pose estimate with the direct likelihood (track_two's), to the bit;
+     * with the regress likelihood it is the latent one (test_cycle_tracks fails with pose: 0.12) */
+    two_estimate = GPM_TRACK_EST_AUTO;
+    assert_true(track_two(1, 4, NULL) == e[1][1][1]);
     two_particles = 1;
     two_estimate = GPM_TRACK_EST_POSE;
     double one_pose = track_two(1, 4, NULL);

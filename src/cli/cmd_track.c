@@ -30,12 +30,14 @@ static void usage(FILE *fp)
             "Track each test clip (PATH[:FIRST-LAST], never a training frame of MODEL) with a particle\n"
             "filter in MODEL's latent space (Ukita & Kanade, Sec. 7.1): particles move by f_D plus its\n"
             "predictive noise, are weighted against the frame's observation and resampled\n"
-            "(systematic); the estimate is f_O of the weighted mean. Observations are made from the\n"
-            "clip: 3d = joint positions with Gaussian noise and joints missing at random (multi-view),\n"
-            "2d = joints projected into a virtual camera with pixel noise (single view); both of the\n"
-            "pose without its place on the floor. Prints the RMS joint-position error in mm over all\n"
-            "frames and within the window of each annotated change between two trained actions (a\n"
-            "phase maps to the action of its name, or of its name up to the first '_').\n\n"
+            "(systematic); the estimate is the weighted mean of the particles' f_O poses (the paper's\n"
+            "regress likelihood: f_O of their weighted mean).\n"
+            "Observations are made from the clip: 3d = joint positions with Gaussian noise and\n"
+            "joints missing at random (multi-view), 2d = joints projected into a virtual camera with\n"
+            "pixel noise (single view); both of the pose without its place on the floor. Prints the\n"
+            "RMS joint-position error in mm over all frames and within the window of each annotated\n"
+            "change between two trained actions (a phase maps to the action of its name, or of its\n"
+            "name up to the first '_').\n\n"
             "Options:\n"
             "      --test CLIP         a clip to track (repeat, or list more clips after MODEL)\n"
             "      --annotations FILE  phases of the test trials (annotations.tsv format)\n"
@@ -61,8 +63,9 @@ static void usage(FILE *fp)
             "                          particles explain the observation (EM, each kept >= %g)\n"
             "      --diffusion-range LO,HI\n"
             "                          auto: the narrowest and widest level, spacings [%g,%g]\n"
-            "      --estimate E        the frame's pose: latent (f_O of the particles' weighted mean)\n"
-            "                          or pose (the weighted mean of the particles' f_O poses) [%s]\n"
+            "      --estimate E        the frame's pose: latent (f_O of the particles' weighted mean),\n"
+            "                          pose (the weighted mean of the particles' f_O poses), or auto\n"
+            "                          (pose with the direct likelihood, latent with regress) [%s]\n"
             "      --window S          seconds either side of a transition counted around it [%g]\n"
             "      --svg FILE          also write the error curves with the transitions marked\n"
             "      --title T           heading of the SVG [the model file]\n"
@@ -70,7 +73,7 @@ static void usage(FILE *fp)
             d.features == GPM_TRACK_2D ? "2d" : "3d", d.likelihood == GPM_TRACK_DIRECT ? "direct" : "regress",
             d.particles, d.noise_mm, d.missing, d.pixel_noise, d.cam_distance, d.cam_azimuth, d.cam_height, d.focal,
             d.v, d.lik_spacings, d.lik_sigma, dflt, GPM_TRACK_MIN_SHARE, d.diffusion_lo, d.diffusion_hi,
-            d.estimate == GPM_TRACK_EST_POSE ? "pose" : "latent", d.window);
+            d.estimate == GPM_TRACK_EST_AUTO ? "auto" : d.estimate == GPM_TRACK_EST_POSE ? "pose" : "latent", d.window);
     gpm_mocap_opts_help(fp, &md);
     fputs("  -v, --verbose / -q, --quiet\n"
           "      --threads N     BLAS threads [1]\n"
@@ -217,9 +220,10 @@ int gpm_cmd_track(int argc, char **argv)
                 r = gpm_cli_usage(CMD, "--diffusion expects a number in [0, 1e+06] or auto, found '%s'", optarg);
             break;
         case O_EST:
-            if (strcmp(optarg, "latent") == 0) o.estimate = GPM_TRACK_EST_LATENT;
+            if (strcmp(optarg, "auto") == 0) o.estimate = GPM_TRACK_EST_AUTO;
+            else if (strcmp(optarg, "latent") == 0) o.estimate = GPM_TRACK_EST_LATENT;
             else if (strcmp(optarg, "pose") == 0) o.estimate = GPM_TRACK_EST_POSE;
-            else r = gpm_cli_usage(CMD, "--estimate expects latent or pose, found '%s'", optarg);
+            else r = gpm_cli_usage(CMD, "--estimate expects auto, latent or pose, found '%s'", optarg);
             break;
         case O_DRANGE: {
             char lo[64];
