@@ -806,26 +806,13 @@ int gpm_compose_run(const gpm_model_t *m, const gpm_compose_script_t *sc, const 
             gpm_log(GPM_LOG_WARN, "compose: no foot joints found by name (foot, ankle), so no foot cleanup; "
                                   "--feet names them");
         else {
-            /* where the cleanup moved an ankle furthest: the frame, for the summary and report */
-            double *before = NULL, *after = NULL;
-            if ((rc = gpm_contact_track(c->clip, &feet, &before)) < 0) goto done;
-            if ((rc = gpm_footplant_fix(c->clip, &feet, floor, &co, &fo, &fs)) < 0 ||
-                (rc = gpm_contact_track(c->clip, &feet, &after)) < 0) {
-                free(before);
+            /* the sources' floor slides over every action: a composed clip plays several */
+            if ((rc = gpm_export_slide_ref(m, &feet, floor, &co, -1, -1, fo.slide_ref)) < 0 ||
+                (rc = gpm_footplant_fix(c->clip, &feet, floor, &co, &fo, &fs)) < 0)
                 goto done;
-            }
             c->foot_frames = fs.frames_locked;
             c->foot_shift_mm = fs.max_shift * gpm_contact_unit(c->clip->skel) * 1000;
-            double best2 = -1;
-            for (int t = 0; t < total; t++)
-                for (int q = 0; q < feet.npoints; q += 2) { /* the ankles */
-                    const double *a = before + ((size_t)t * (size_t)feet.npoints + (size_t)q) * 3,
-                                 *b = after + ((size_t)t * (size_t)feet.npoints + (size_t)q) * 3;
-                    double d2 = (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]);
-                    if (d2 > best2) best2 = d2, c->foot_shift_frame = t;
-                }
-            free(before);
-            free(after);
+            c->foot_shift_frame = fs.max_shift_frame > 0 ? fs.max_shift_frame : 0;
         }
     }
 

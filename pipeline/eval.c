@@ -34,6 +34,7 @@ void gpm_eval_opts_init(gpm_eval_opts_t *o)
     o->feet = NULL;
     o->foot_factor = 1.5;
     o->floor_mm = 10;
+    o->slide_factor = 1.5;
     o->min_action = 0.5;
     o->contact_edge = 0.067;
 }
@@ -54,6 +55,8 @@ int gpm_eval_opts_check(const gpm_eval_opts_t *o)
         return gpm_error(GPM_EUSAGE, "contact speed percentile must be in (0, 100], found %g", o->contact_pct);
     if (o->seam_window < 0 || o->seam_window > 1000)
         return gpm_error(GPM_EUSAGE, "seam window must be in [0, 1000], found %d", o->seam_window);
+    if (!(o->slide_factor > 0) || !isfinite(o->slide_factor))
+        return gpm_error(GPM_EUSAGE, "slide factor must be > 0, found %g", o->slide_factor);
     if (!(o->foot_factor > 0) || !isfinite(o->foot_factor) || !(o->floor_mm >= 0) || !isfinite(o->floor_mm) ||
         !(o->min_action >= 0 && o->min_action < 3600) || !(o->contact_edge >= 0 && o->contact_edge < 10))
         return gpm_error(GPM_EUSAGE, "foot factor %g, floor %g mm, min action %g s: out of range", o->foot_factor,
@@ -1097,7 +1100,9 @@ static int pool_core(const unsigned char *con, const double *speed, int nf, int 
             }
             int e = t, k;
             while (e < nf && ON(e)) e++;
-            k = edge < (e - t) / 4 ? edge : (e - t) / 4; /* a short contact keeps its middle half */
+            /* a short contact keeps its middle half; one shorter than 4 frames, whose quarter is
+             * no frame, is kept whole */
+            k = edge < (e - t) / 4 ? edge : (e - t) / 4;
             /* an end the clip cuts is no touch-down or lift-off */
             for (int u = t > 0 ? t + k : t; u < (e < nf ? e - k : e); u++) {
                 double v = INFINITY;
@@ -1132,6 +1137,8 @@ int gpm_eval_clips(const gpm_model_t *m, const gpm_eval_opts_t *o, const gpm_eva
     gpm_clip_t *scaled = NULL;
     double *lo = NULL, *hi = NULL, floor[GPM_CONTACT_MAX_POINTS];
     unsigned char *con = NULL;
+    gpm_slide_t *ep = NULL, *slpool = NULL, *slref = NULL;
+    int *sloff = NULL, maxep = 0;
     int rc = GPM_ENOMEM, ntv = 0;
     *out = NULL;
     memset(&c, 0, sizeof c);
@@ -1244,7 +1251,11 @@ int gpm_eval_clips(const gpm_model_t *m, const gpm_eval_opts_t *o, const gpm_eva
     rc = GPM_ENOMEM;
     if (!(speed = gpm_malloc((size_t)maxf * (np + 1), sizeof *speed)) || !(con = gpm_malloc((size_t)maxf * (np + 1), 1)) ||
         !(pool = gpm_malloc((size_t)(N > maxf ? N : maxf) * (np + 1), sizeof *pool)) ||
-        !(spool = gpm_malloc((size_t)N * (np + 1), sizeof *spool)) || !(soff = gpm_calloc((size_t)m->nseq + 2, sizeof *soff)))
+        !(spool = gpm_malloc((size_t)N * (np + 1), sizeof *spool)) || !(soff = gpm_calloc((size_t)m->nseq + 2, sizeof *soff)) ||
+        !(ep = gpm_malloc((size_t)(maxep = np * ((maxf + 1) / 2) + 1), sizeof *ep)) ||
+        !(slpool = gpm_malloc((size_t)np * ((N + 1) / 2 + m->nseq) + 1, sizeof *slpool)) ||
+        !(slref = gpm_malloc((size_t)np * ((N + 1) / 2 + m->nseq) + 1, sizeof *slref)) ||
+        !(sloff = gpm_calloc((size_t)m->nseq + 2, sizeof *sloff)))
         goto fail;
     e->src_foot_med = e->src_foot_p95 = NAN;
     if (np > 0) {
@@ -1263,6 +1274,13 @@ int gpm_eval_clips(const gpm_model_t *m, const gpm_eval_opts_t *o, const gpm_eva
             soff[q] = npool;
             npool = pool_core(con, speed, nf, np, (int)ceil(o->contact_edge / ft - 1e-9), spool, npool);
             soff[q + 1] = npool;
+            int ns = gpm_contact_slides(pts, speed, con, nf, np, ft, unit, S->up, floor, &o->contact, ep, maxep);
+            sloff[q + 1] = sloff[q] + ns;
+            for (int i = 0; i < ns; i++) {
+                slpool[sloff[q] + i] = ep[i];
+                gpm_log(GPM_LOG_DEBUG, "eval: source %d %s frames %d-%d floor slide %.3f m (lowest %.3f m)", q + 1,
+                        e->cfeet_names[ep[i].point], ep[i].first + 1, ep[i].first + ep[i].n, ep[i].dist, ep[i].hmin);
+            }
             free(pts);
             pts = NULL;
         }
@@ -1280,7 +1298,7 @@ int gpm_eval_clips(const gpm_model_t *m, const gpm_eval_opts_t *o, const gpm_eva
     if (!(e->clips = gpm_calloc((size_t)n + 1, sizeof *e->clips))) goto fail;
     e->nclips = n;
     e->seam_vel_ratio = e->seam_acc_ratio = e->inner_vel_ratio = e->inner_acc_ratio = NAN;
-    e->foot_ratio_max = e->floor_mm_max = e->seam_jump_max = e->lead_min_s = e->trans_min_s = e->trans_max_s = NAN;
+    e->foot_ratio_max = e->floor_mm_max = e->slide_ratio_max = e->seam_jump_max = e->lead_min_s = e->trans_min_s = e->trans_max_s = NAN;
     for (int k = 0; k < n; k++) {
         const gpm_eval_clip_t *K = &clips[k];
         gpm_eval_clipres_t *R = &e->clips[k];
@@ -1311,6 +1329,7 @@ int gpm_eval_clips(const gpm_model_t *m, const gpm_eval_opts_t *o, const gpm_eva
         R->min_out_s = K->target_seq >= 0 && K->target_seq < m->nseq ? min_action_s(o, m->seq[K->target_seq].nframes, ft) : o->min_action;
         R->seam_vel = R->seam_acc = R->inner_vel = R->inner_acc = R->seam_jump = NAN;
         R->foot_med = R->foot_p95 = R->foot_ratio = R->foot_ref = NAN;
+        R->slide_m = R->slide_ratio = R->slide_ref[0] = R->slide_ref[1] = NAN;
         R->floor_mm = 0;
         /* seams: the steps from the path's first node (a source frame) into the blend and from the
          * blend into its last node (a target frame), as the path eval (ii) takes them. They were the
@@ -1377,6 +1396,7 @@ int gpm_eval_clips(const gpm_model_t *m, const gpm_eval_opts_t *o, const gpm_eva
                     if (isfinite(floor[p]))
                         R->floor_mm = fmax(R->floor_mm, (floor[p] - pts[((size_t)t * np + p) * 3 + S->up]) * unit * 1000);
                 }
+            int ns = gpm_contact_slides(pts, speed, con, nf, np, cft, unit, S->up, floor, &o->contact, ep, maxep);
             free(pts);
             pts = NULL;
             R->ncontact = npool;
@@ -1393,6 +1413,21 @@ int gpm_eval_clips(const gpm_model_t *m, const gpm_eval_opts_t *o, const gpm_eva
                 R->foot_ref = percentile(pool, nr, 95);
                 R->foot_ratio = R->foot_p95 / R->foot_ref;
             }
+            {
+                const char *aa = K->source_seq >= 0 && K->source_seq < m->nseq ? m->seq[K->source_seq].action : NULL;
+                const char *ab = K->target_seq >= 0 && K->target_seq < m->nseq ? m->seq[K->target_seq].action : NULL;
+                int nr = 0, w;
+                for (int q = 0; q < m->nseq; q++)
+                    if ((!aa && !ab) || (aa && strcmp(m->seq[q].action, aa) == 0) || (ab && strcmp(m->seq[q].action, ab) == 0))
+                        for (int u = sloff[q]; u < sloff[q + 1]; u++) slref[nr++] = slpool[u];
+                if ((rc = gpm_contact_slide_ref(slref, nr, &o->contact, R->slide_ref)) < 0) goto fail;
+                R->slide_ratio = gpm_contact_slide_worst(ep, ns, R->slide_ref, &w);
+                R->slide_m = w >= 0 ? ep[w].dist : 0;
+                for (int i = 0; i < ns; i++)
+                    gpm_log(GPM_LOG_DEBUG, "eval: %s %s frames %d-%d floor slide %.3f m (lowest %.3f m), %.2f x the sources'",
+                            R->name, e->cfeet_names[ep[i].point], ep[i].first + 1, ep[i].first + ep[i].n, ep[i].dist,
+                            ep[i].hmin, ep[i].dist / R->slide_ref[ep[i].point % 2]);
+            }
         }
         /* verdict */
         if (!isnan(R->seam_jump)) {
@@ -1408,8 +1443,9 @@ int gpm_eval_clips(const gpm_model_t *m, const gpm_eval_opts_t *o, const gpm_eva
             if (R->foot_ratio > o->foot_factor) R->fails |= GPM_EVAL_FAIL_FOOT;
         }
         if (np > 0) {
-            R->known |= GPM_EVAL_FAIL_FLOOR;
+            R->known |= GPM_EVAL_FAIL_FLOOR | GPM_EVAL_FAIL_SLIDE;
             if (R->floor_mm > o->floor_mm) R->fails |= GPM_EVAL_FAIL_FLOOR;
+            if (R->slide_ratio > o->slide_factor) R->fails |= GPM_EVAL_FAIL_SLIDE;
         }
         if (known && !K->no_lead) {
             R->known |= GPM_EVAL_FAIL_LEAD;
@@ -1425,6 +1461,7 @@ int gpm_eval_clips(const gpm_model_t *m, const gpm_eval_opts_t *o, const gpm_eva
         e->smooth_fail += (R->fails & GPM_EVAL_FAIL_SMOOTH) != 0;
         e->foot_ratio_max = fmax_nan(e->foot_ratio_max, R->foot_ratio);
         e->floor_mm_max = fmax_nan(e->floor_mm_max, np > 0 ? R->floor_mm : NAN);
+        e->slide_ratio_max = fmax_nan(e->slide_ratio_max, R->slide_ratio);
         e->seam_jump_max = fmax_nan(e->seam_jump_max, R->seam_jump);
         if (known && !K->no_lead) {
             double l = fmin(R->lead_in_s, R->lead_out_s);
@@ -1455,6 +1492,10 @@ fail:
     free(pool);
     free(spool);
     free(soff);
+    free(ep);
+    free(slpool);
+    free(slref);
+    free(sloff);
     gpm_clip_destroy(scaled);
     free(con);
     free(steps);
@@ -1480,14 +1521,14 @@ static const char *cell(char *buf, size_t n, double v, int decimals)
 
 void gpm_eval_verdict(unsigned fails, char *buf, size_t n)
 {
-    static const char *names[] = {"seam", "smooth", "foot", "floor", "lead"};
+    static const char *names[] = {"seam", "smooth", "foot", "floor", "lead", "slide"};
     size_t l = 0;
     buf[0] = '\0';
     if (!fails) {
         snprintf(buf, n, "ok");
         return;
     }
-    for (int b = 0; b < 5; b++)
+    for (int b = 0; b < 6; b++)
         if (fails & (1u << b)) {
             snprintf(buf + l, n - l, "%s%s", l ? "," : "FAIL:", names[b]);
             l = strlen(buf);
@@ -1496,7 +1537,7 @@ void gpm_eval_verdict(unsigned fails, char *buf, size_t n)
 
 int gpm_eval_clips_report(const gpm_eval_t *e, gpm_str_t *out)
 {
-    char a[32], b[32], c[32], d[32], f[32], g[32], h[32], i1[32], j1[32], k1[32], l1[32], m1[32], v[64];
+    char a[32], b[32], c[32], d[32], f[32], g[32], h[32], i1[32], j1[32], k1[32], l1[32], m1[32], n1[32], o1[32], v[64];
     int rc;
 #define P(...) do { if ((rc = gpm_str_printf(out, __VA_ARGS__)) < 0) return rc; } while (0)
     P("# feet:");
@@ -1513,16 +1554,18 @@ int gpm_eval_clips_report(const gpm_eval_t *e, gpm_str_t *out)
           cell(a, sizeof a, J->ratio, 4), cell(b, sizeof b, J->vel_ref, 4), cell(c, sizeof c, J->acc_ref, 4));
     }
     P("# clips: seconds; foot speed in contact m/s (ratio: p95 over the sources' p95); floor: mm below;\n"
+      "# slide: the worst floor slide out of contact, m (weighted by closeness to the floor), and over the sources' p95\n"
       "# seam: largest joint step at a seam over the sources' p99; smoothness: ratios to the sources' p99\n");
-    P("clip\tframes\tduration\tlead_in\ttransition\tlead_out\tfoot_med\tfoot_p95\tfoot_ratio\tfloor_mm\tseam\t"
-      "seam_vel\tseam_acc\tinner_vel\tinner_acc\tverdict\n");
+    P("clip\tframes\tduration\tlead_in\ttransition\tlead_out\tfoot_med\tfoot_p95\tfoot_ratio\tfloor_mm\tslide_m\t"
+      "slide_ratio\tseam\tseam_vel\tseam_acc\tinner_vel\tinner_acc\tverdict\n");
     for (int k = 0; k < e->nclips; k++) {
         const gpm_eval_clipres_t *R = &e->clips[k];
         gpm_eval_verdict(R->fails, v, sizeof v);
-        P("%s\t%d\t%.2f\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n", R->name, R->nframes, R->duration,
+        P("%s\t%d\t%.2f\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n", R->name, R->nframes, R->duration,
           cell(a, sizeof a, R->lead_in_s, 2), cell(b, sizeof b, R->trans_s, 2), cell(c, sizeof c, R->lead_out_s, 2),
           cell(d, sizeof d, R->foot_med, 3), cell(f, sizeof f, R->foot_p95, 3), cell(g, sizeof g, R->foot_ratio, 2),
-          cell(h, sizeof h, e->cfeet.npoints ? R->floor_mm : NAN, 1), cell(i1, sizeof i1, R->seam_jump, 2),
+          cell(h, sizeof h, e->cfeet.npoints ? R->floor_mm : NAN, 1), cell(n1, sizeof n1, R->slide_m, 3),
+          cell(o1, sizeof o1, R->slide_ratio, 2), cell(i1, sizeof i1, R->seam_jump, 2),
           cell(j1, sizeof j1, R->seam_vel, 2), cell(k1, sizeof k1, R->seam_acc, 2),
           cell(l1, sizeof l1, R->inner_vel, 2), cell(m1, sizeof m1, R->inner_acc, 2), v);
     }
@@ -1540,6 +1583,7 @@ int gpm_eval_clips_report(const gpm_eval_t *e, gpm_str_t *out)
         (rc = put_na(out, "seam_jump_ratio", e->seam_jump_max, "no seam known")) < 0 ||
         (rc = put_na(out, "foot_p95_ratio", e->foot_ratio_max, e->cfeet.npoints ? "no contact" : "no feet")) < 0 ||
         (rc = put_na(out, "floor_mm", e->floor_mm_max, "no feet")) < 0 ||
+        (rc = put_na(out, "slide_ratio", e->slide_ratio_max, e->cfeet.npoints ? "no clips" : "no feet")) < 0 ||
         (rc = put_na(out, "lead_min_s", e->lead_min_s, "no index")) < 0 ||
         (rc = put_na(out, "trans_min_s", e->trans_min_s, "no index")) < 0 ||
         (rc = put_na(out, "trans_max_s", e->trans_max_s, "no index")) < 0)

@@ -55,6 +55,11 @@
  *    seconds at each end of a foot's contact left out: touching down and lifting off move by
  *    nature), and the clip's p95 over the p95 of the sources of its two actions (foot_ratio);
  *  - floor penetration: the deepest any contact point goes below its floor, mm;
+ *  - floor slide: contact.h's floor slides of the clip (a foot point out of contact, within the
+ *    contact band of its floor and faster than a contact starts; distance weighted by closeness
+ *    to the floor), the worst over the sources' p95 of its point kind (ankle, toe) among the
+ *    sources of the clip's two actions (slide_ratio); swing feet pass low in capture too, so it
+ *    is the sources' figure, not a threshold, that a clip is judged by;
  *  - seam jump: at each seam (the step from the path's first node, a source frame, into the
  *    blend, and the step from the blend into its last node, a target frame: the seams of (ii)),
  *    the largest world joint displacement over the sources' p99 of the per-frame largest joint
@@ -67,7 +72,8 @@
  *    index's frame counts; min_action (per clip: min(0.5 s, a third of the source clip when it is
  *    shorter than 1.5 s), likewise for the target).
  * Checks: seam jump <= 1 (under the sources' p99), seam smoothness <= smooth_factor, foot_ratio
- * <= foot_factor, floor <= floor_mm, lead-in and lead-out >= their min_action. A clip passes
+ * <= foot_factor, floor <= floor_mm, slide_ratio <= slide_factor, lead-in and lead-out >= their
+ * min_action. A clip passes
  * ("ok") or lists the checks it fails; a check whose figure does not apply (no index row, no
  * contact) is not counted and its figure prints na(why). */
 #ifndef GPM_EVAL_H
@@ -91,6 +97,8 @@ typedef struct {
     double foot_factor;     /* a clip fails when its in-contact p95 foot speed exceeds this
                              * multiple of the sources' p95 [1.5] */
     double floor_mm;        /* ... or a contact point goes deeper below the floor [10] */
+    double slide_factor;    /* ... or a foot slides along the floor more than this multiple of the
+                             * sources' figure (contact.h's floor slides) [1.5] */
     double min_action;      /* seconds of each action a clip must show [0.5] (a third of a
                              * clip shorter than 3 min_action) */
     double contact_edge;    /* seconds at each end of a contact left out of the foot speed
@@ -131,7 +139,7 @@ typedef struct {
 
 enum {
     GPM_EVAL_FAIL_SEAM = 1, GPM_EVAL_FAIL_SMOOTH = 2, GPM_EVAL_FAIL_FOOT = 4, GPM_EVAL_FAIL_FLOOR = 8,
-    GPM_EVAL_FAIL_LEAD = 16
+    GPM_EVAL_FAIL_LEAD = 16, GPM_EVAL_FAIL_SLIDE = 32
 };
 
 typedef struct {
@@ -142,6 +150,10 @@ typedef struct {
     double foot_med, foot_p95, foot_ratio; /* m/s, m/s, over foot_ref */
     double foot_ref;              /* p95 over the sources of the clip's two actions (all if unknown) */
     double floor_mm;              /* deepest below the floor, >= 0 */
+    double slide_m;               /* the distance of the clip's worst floor slide (m, weighted as contact.h) */
+    double slide_ratio;           /* its distance over slide_ref of its point's kind (0: none) */
+    double slide_ref[2];          /* the sources' figure, ankles and toes (gpm_contact_slide_ref over
+                                   * the sources of the clip's two actions, all if unknown) */
     double seam_jump;             /* largest seam step over the sources' p99 step */
     double seam_vel, seam_acc, inner_vel, inner_acc;
     unsigned fails;               /* GPM_EVAL_FAIL_* */
@@ -171,7 +183,7 @@ typedef struct {
     char cfeet_names[GPM_CONTACT_MAX_POINTS][64];
     double src_foot_med, src_foot_p95; /* m/s over the sources' contact frames */
     double src_step_p99;          /* m: p99 of the sources' per-frame largest joint displacement */
-    double foot_ratio_max, floor_mm_max, seam_jump_max, lead_min_s, trans_min_s, trans_max_s;
+    double foot_ratio_max, floor_mm_max, slide_ratio_max, seam_jump_max, lead_min_s, trans_min_s, trans_max_s;
     int clips_ok;
 } gpm_eval_t;
 
@@ -212,10 +224,11 @@ int gpm_eval_clips(const gpm_model_t *m, const gpm_eval_opts_t *o, const gpm_eva
 /* The report of gpm_eval_clips: per-joint table, one row per clip with its verdict, a summary, then
  * the machine-readable line "eval" + TAB key=value: clips clips_ok plaus_all plaus_3dof plaus_1dof
  * seam_vel_ratio seam_acc_ratio inner_vel_ratio inner_acc_ratio seam_jump_ratio foot_p95_ratio
- * floor_mm lead_min_s trans_min_s trans_max_s (reals %.4f, or "na(why)"). 0 or GPM_ENOMEM. */
+ * floor_mm slide_ratio lead_min_s trans_min_s trans_max_s (reals %.4f, or "na(why)"). 0 or
+ * GPM_ENOMEM. */
 int gpm_eval_clips_report(const gpm_eval_t *e, gpm_str_t *out) GPM_RESULT_USED;
 /* A clip's verdict as the report prints it: "ok", or "FAIL:" and the failed checks (seam, smooth,
- * foot, floor, lead), comma-separated, into buf (n bytes). */
+ * foot, floor, lead, slide), comma-separated, into buf (n bytes). */
 void gpm_eval_verdict(unsigned fails, char *buf, size_t n);
 
 /* Append the human-readable report (joint and path tables) followed by the machine-readable

@@ -169,6 +169,34 @@ int gpm_export_feet(const gpm_model_t *m, const char *spec, const gpm_contact_op
     return f->nfeet;
 }
 
+int gpm_export_slide_ref(const gpm_model_t *m, const gpm_feet_t *f, const double *floor, const gpm_contact_opts_t *co,
+                         int a, int b, double ref[2])
+{
+    const char *la = a >= 0 && a < m->nseq ? m->seq[a].action : NULL, *lb = b >= 0 && b < m->nseq ? m->seq[b].action : NULL;
+    gpm_slide_t *all = NULL;
+    int nall = 0, rc = 0;
+    for (int q = 0; q < m->nseq && rc >= 0; q++) {
+        if ((la || lb) && !(la && strcmp(m->seq[q].action, la) == 0) && !(lb && strcmp(m->seq[q].action, lb) == 0))
+            continue;
+        gpm_clip_t *c = NULL;
+        gpm_slide_t *ep = NULL, *grown;
+        int n = 0;
+        if ((rc = gpm_export_source_clip(m, q, &c)) >= 0 && (rc = gpm_contact_clip_slides(c, f, floor, co, &ep, &n)) >= 0) {
+            if (!(grown = realloc(all, ((size_t)nall + (size_t)n + 1) * sizeof *all))) rc = GPM_ENOMEM;
+            else {
+                all = grown;
+                memcpy(all + nall, ep, (size_t)n * sizeof *ep);
+                nall += n;
+            }
+        }
+        free(ep);
+        gpm_clip_destroy(c);
+    }
+    if (rc >= 0) rc = gpm_contact_slide_ref(all, nall, co, ref);
+    free(all);
+    return rc < 0 ? rc : 0;
+}
+
 static int put_label(char *buf, size_t size, size_t *n, const char *s)
 {
     for (; *s; s++) {
@@ -213,7 +241,10 @@ static int written_clip(const gpm_model_t *m, int p, int lead_in, int lead_out, 
     if (fs) memset(fs, 0, sizeof *fs);
     int rc = gpm_export_path_clip_fo(m, p, lead_in, lead_out, fom, out, in);
     if (rc < 0 || !feet || feet->nfeet == 0) return rc;
-    if ((rc = gpm_footplant_fix(*out, feet, floor, &co, &fo, fs ? fs : &dummy)) < 0) {
+    /* a foot sliding along the floor further than the sources of the clip's two actions do is
+     * lifted out of the contact band (eval judges it against the same figure) */
+    if ((rc = gpm_export_slide_ref(m, feet, floor, &co, m->paths[p].from, m->paths[p].to, fo.slide_ref)) < 0 ||
+        (rc = gpm_footplant_fix(*out, feet, floor, &co, &fo, fs ? fs : &dummy)) < 0) {
         gpm_clip_destroy(*out);
         *out = NULL;
     }

@@ -60,6 +60,13 @@ int gpm_export_source_clip(const gpm_model_t *m, int q, gpm_clip_t **out) GPM_RE
 int gpm_export_feet(const gpm_model_t *m, const char *spec, const gpm_contact_opts_t *co, gpm_feet_t *f,
                     double *floor) GPM_RESULT_USED;
 
+/* The sources' floor-slide figure (contact.h's gpm_contact_slide_ref) over m's sequences of the
+ * actions of sequences a and b (both out of range: every sequence), feet and floor from
+ * gpm_export_feet: what the foot cleanup lifts a longer slide above, and eval judges it by. 0 or a
+ * negative status. */
+int gpm_export_slide_ref(const gpm_model_t *m, const gpm_feet_t *f, const double *floor, const gpm_contact_opts_t *co,
+                         int a, int b, double ref[2]) GPM_RESULT_USED;
+
 /* The same with the path's poses decoded from its latent points through f_O (fo: the refitted
  * model's maps, gpm_prior_init(m, GPM_PRIOR_REFIT); NULL = the stored poses, as above). */
 

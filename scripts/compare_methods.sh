@@ -1,7 +1,8 @@
 #!/bin/sh
 # compare_methods.sh: the paper's three motion priors (gpdm, tgpdm-mg, gpmgm) on real sets from
 # ../shared/mocap, each transition method with and without the foot cleanup, with the figures of
-# `gpmgm eval MODEL -d CLIPS` (the clips as written), as the README's table.
+# `gpmgm eval MODEL -d CLIPS` (the clips as written), as the README's table (floor slide: the
+# worst clip's slide along the floor over the sources' figure).
 #   sh scripts/compare_methods.sh [build/gpmgm] [OUTDIR] [SET...]
 #   (GRAPHS=0: without the paper's-graph table; ACCEL="0 1": gpmgm also at those --w-accel values)
 # Sets: cmu16 (CMU 16_15 walk + 16_01, 16_02 jump cut to the jump and a little standing, by
@@ -24,16 +25,16 @@ args_cmu16="--action walk $M/cmu/16/16_15.amc --action jump $M/cmu/16/16_01.amc:
 args_bandai2="--action walk ${B2}_walk_normal_001.bvh ${B2}_walk_normal_002.bvh ${B2}_walk_normal_003.bvh --action run ${B2}_run_normal_001.bvh ${B2}_run_normal_002.bvh ${B2}_run_normal_003.bvh"
 args_bandai1="--action walk ${B1}_walk_normal_001.bvh --action kick ${B1}_kick_normal_001.bvh"
 args_bandai3="--action walk ${B2}_walk_normal_001.bvh --action run ${B2}_run_normal_001.bvh --action turn ${B2}_walk-turn-left_normal_001.bvh"
-printf '| set | method | clips ok | plausibility all / 3-dof / 1-dof | seam jump | seam / inner acc | inner vel | foot p95 ratio | floor mm | least lead s | blend s | build s |\n'
-printf '| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n'
+printf '| set | method | clips ok | plausibility all / 3-dof / 1-dof | seam jump | seam / inner acc | inner vel | foot p95 ratio | floor mm | floor slide | least lead s | blend s | build s |\n'
+printf '| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n'
 row() { # SET LABEL MODEL CLIPS SECONDS
     for c in "$4"/*.bvh; do "$G" info "$c" >/dev/null; done  # every clip loads back
     line=$("$G" eval "$3" -d "$4" | grep '^eval')
     get() { printf '%s\n' "$line" | tr '\t' '\n' | sed -n "s/^$1=//p" | sed 's/na(.*)/na/'; }
-    printf '| %s | %s | %s of %s | %s / %s / %s | %s | %s / %s | %s | %s | %s | %s | %s-%s | %s |\n' "$1" "$2" \
+    printf '| %s | %s | %s of %s | %s / %s / %s | %s | %s / %s | %s | %s | %s | %s | %s | %s-%s | %s |\n' "$1" "$2" \
         "$(get clips_ok)" "$(get clips)" "$(get plaus_all)" "$(get plaus_3dof)" "$(get plaus_1dof)" \
         "$(get seam_jump_ratio)" "$(get seam_acc_ratio)" "$(get inner_acc_ratio)" "$(get inner_vel_ratio)" \
-        "$(get foot_p95_ratio)" "$(get floor_mm)" "$(get lead_min_s)" "$(get trans_min_s)" "$(get trans_max_s)" "$5"
+        "$(get foot_p95_ratio)" "$(get floor_mm)" "$(get slide_ratio)" "$(get lead_min_s)" "$(get trans_min_s)" "$(get trans_max_s)" "$5"
 }
 # Each set is fitted once: fit .. project are shared by the methods (the same input gives the
 # same model, so this is what `gpmgm build --method M` computes), then graph .. export per method.
@@ -57,7 +58,7 @@ for s in $sets; do
     "$G" fit -q $args -o "$base-fit.xml"
     t1=$(date +%s.%N)
     fit_s=$(echo "$t1 $t0" | awk '{ printf "%.1f", $1 - $2 }')
-    printf '| %s | %s | (no transitions) | | | | | | | | | %s |\n' "$s" gpdm "$fit_s"
+    printf '| %s | %s | (no transitions) | | | | | | | | | | %s |\n' "$s" gpdm "$fit_s"
     "$G" endpoints -q "$base-fit.xml" -o "$base-endpoints.xml"
     "$G" constrain -q "$base-endpoints.xml" -o "$base-constrained.xml"
     "$G" interpolate -q "$base-constrained.xml" -o "$base-interpolated.xml"
@@ -76,8 +77,8 @@ done
 # the non-default --w-accel W on ACCEL_SETS (default: the sets above), same fit, so the method stays
 # and only the chosen durations move; each row beside the default's.
 if [ -n "${ACCEL:-}" ]; then
-    printf '\n| set | gpmgm --w-accel | clips ok | plausibility all / 3-dof / 1-dof | seam jump | seam / inner acc | inner vel | foot p95 ratio | floor mm | least lead s | blend s | graph .. export s |\n'
-    printf '| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n'
+    printf '\n| set | gpmgm --w-accel | clips ok | plausibility all / 3-dof / 1-dof | seam jump | seam / inner acc | inner vel | foot p95 ratio | floor mm | floor slide | least lead s | blend s | graph .. export s |\n'
+    printf '| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n'
     for s in ${ACCEL_SETS:-$sets}; do
         for w in $ACCEL; do
             acc=$O/$s-accel$w
@@ -89,8 +90,8 @@ fi
 # The paper's graph beside today's (GRAPHS=0 skips): gpmgm with --graph free|candidate and
 # --decode poses|fo, each clip set with the foot cleanup, on the same sets.
 [ "${GRAPHS:-1}" = 0 ] && exit 0
-printf '\n| set | gpmgm graph, decode | clips ok | plausibility all / 3-dof / 1-dof | seam jump | seam / inner acc | inner vel | foot p95 ratio | floor mm | least lead s | blend s | graph .. export s |\n'
-printf '| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n'
+printf '\n| set | gpmgm graph, decode | clips ok | plausibility all / 3-dof / 1-dof | seam jump | seam / inner acc | inner vel | foot p95 ratio | floor mm | floor slide | least lead s | blend s | graph .. export s |\n'
+printf '| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n'
 for s in $sets; do
     cand=$O/$s-gpmgm
     row "$s" "candidate, poses" "$cand.xml" "$cand-clips" ""

@@ -260,3 +260,89 @@ int gpm_contact_detect(const double *pts, int nframes, int npoints, double frame
     free(speed);
     return 0;
 }
+
+int gpm_contact_slides(const double *pts, const double *speed, const unsigned char *contact, int nframes, int npoints,
+                       double frame_time, double unit_m, int up, const double *floor, const gpm_contact_opts_t *o,
+                       gpm_slide_t *ep, int max)
+{
+    int count = 0;
+    for (int p = 0; p < npoints; p++) {
+        int mate = p % 2 ? p - 1 : p + 1 < npoints ? p + 1 : p, cur = -1; /* cur: the episode being extended */
+        if (!isfinite(floor[p])) continue;
+        for (int t = 0; t < nframes; t++) {
+            double h = (pts[((size_t)t * npoints + p) * 3 + up] - floor[p]) * unit_m, v = speed[(size_t)t * npoints + p];
+            int on = contact[(size_t)t * npoints + p] || contact[(size_t)t * npoints + mate];
+            if (on || !(h <= o->enter_height) || !(v > o->enter_speed)) {
+                cur = -1;
+                continue;
+            }
+            if (cur < 0) {
+                cur = count++;
+                if (cur < max && ep) ep[cur] = (gpm_slide_t){p, t, 0, 0, INFINITY};
+            }
+            if (cur < max && ep) {
+                /* a point on the floor counts fully, one at the band's top not at all: a swing
+                 * foot comes down slowing, a skating one stays fast on the floor */
+                ep[cur].n++;
+                ep[cur].dist += v * frame_time * (1 - fmax(h, 0) / o->enter_height);
+                ep[cur].hmin = fmin(ep[cur].hmin, h);
+            }
+        }
+    }
+    return count;
+}
+
+int gpm_contact_clip_slides(const gpm_clip_t *c, const gpm_feet_t *f, const double *floor, const gpm_contact_opts_t *o,
+                            gpm_slide_t **ep, int *n)
+{
+    int nf = c->nframes, np = f->npoints, max = np * ((nf + 1) / 2) + 1, rc;
+    double *pts = NULL, *speed = gpm_malloc((size_t)nf * (size_t)np + 1, sizeof *speed);
+    unsigned char *con = gpm_malloc((size_t)nf * (size_t)np + 1, 1);
+    const double unit = gpm_contact_unit(c->skel);
+    *ep = gpm_malloc((size_t)max, sizeof **ep);
+    *n = 0;
+    rc = speed && con && *ep ? gpm_contact_track(c, f, &pts) : GPM_ENOMEM;
+    if (rc >= 0) rc = gpm_contact_detect(pts, nf, np, c->frame_time, unit, c->skel->up, floor, o, con);
+    if (rc >= 0) {
+        gpm_contact_speed(pts, nf, np, c->frame_time, unit, speed);
+        *n = gpm_contact_slides(pts, speed, con, nf, np, c->frame_time, unit, c->skel->up, floor, o, *ep, max);
+    }
+    if (rc < 0) {
+        free(*ep);
+        *ep = NULL;
+    }
+    free(pts);
+    free(speed);
+    free(con);
+    return rc < 0 ? rc : 0;
+}
+
+int gpm_contact_slide_ref(const gpm_slide_t *ep, int n, const gpm_contact_opts_t *o, double ref[2])
+{
+    double *v = gpm_malloc((size_t)n + 1, sizeof *v);
+    if (!v) return GPM_ENOMEM;
+    for (int kind = 0; kind < 2; kind++) {
+        int k = 0;
+        for (int i = 0; i < n; i++)
+            if (ep[i].point % 2 == kind) v[k++] = ep[i].dist;
+        /* a slide shorter than a contact the detector would drop is no slide */
+        double least = o->enter_speed * o->min_contact;
+        ref[kind] = k ? fmax(gpm_percentile(v, k, 95), least) : least;
+    }
+    free(v);
+    return 0;
+}
+
+double gpm_contact_slide_worst(const gpm_slide_t *ep, int n, const double ref[2], int *which)
+{
+    double worst = 0;
+    if (which) *which = -1;
+    for (int i = 0; i < n; i++) {
+        double r = ep[i].dist / ref[ep[i].point % 2];
+        if (r > worst) {
+            worst = r;
+            if (which) *which = i;
+        }
+    }
+    return worst;
+}

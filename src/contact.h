@@ -81,6 +81,39 @@ void gpm_contact_speed(const double *pts, int nframes, int npoints, double frame
 int gpm_contact_detect(const double *pts, int nframes, int npoints, double frame_time, double unit_m, int up,
                        const double *floor, const gpm_contact_opts_t *o, unsigned char *contact) GPM_RESULT_USED;
 
+/* A floor slide: what the contact detector does not hold, a foot point moving along its floor
+ * faster than a contact starts. Point p slides at frame t when neither point of its foot is in
+ * contact while p is within enter_height of its floor and faster than enter_speed. An episode is
+ * a run of such frames of one point; its distance is the sum over them of the point's speed times
+ * the frame time, each frame weighted by 1 - height / enter_height (a point on the floor counts
+ * fully, one at the band's top not at all: a swing foot comes down slowing, a skating one stays
+ * fast on the floor; unweighted, the Bandai walk's heel covers 0.4-0.6 m in the band on every
+ * step, as much as a blend that drags it 53 cm along the floor). */
+typedef struct {
+    int point, first, n;  /* contact point (even: an ankle, odd: a toe), first frame, frames */
+    double dist;          /* metres, weighted as above */
+    double hmin;          /* metres: the lowest the point came above its floor */
+} gpm_slide_t;
+
+/* The floor slides of a clip, from its points' track, speed (gpm_contact_speed) and contacts
+ * (gpm_contact_detect with the same o, floor and unit). Writes up to max episodes (in point, then
+ * frame order) to ep (may be NULL) and returns how many there are (at most
+ * npoints * ((nframes + 1) / 2)). */
+int gpm_contact_slides(const double *pts, const double *speed, const unsigned char *contact, int nframes, int npoints,
+                       double frame_time, double unit_m, int up, const double *floor, const gpm_contact_opts_t *o,
+                       gpm_slide_t *ep, int max);
+/* Track, contacts (o, floor), speeds and floor slides of clip c in one: *ep (free with free())
+ * of *n episodes. 0 or a negative status (*ep NULL). */
+int gpm_contact_clip_slides(const gpm_clip_t *c, const gpm_feet_t *f, const double *floor, const gpm_contact_opts_t *o,
+                            gpm_slide_t **ep, int *n) GPM_RESULT_USED;
+/* The sources' slide figure a clip's slides are judged by, per point kind (ref[0] ankles, ref[1]
+ * toes): the p95 of the distances of the n episodes ep of that kind, at least enter_speed x
+ * min_contact (a slide shorter than a contact the detector would drop). 0 or GPM_ENOMEM. */
+int gpm_contact_slide_ref(const gpm_slide_t *ep, int n, const gpm_contact_opts_t *o, double ref[2]) GPM_RESULT_USED;
+/* The largest ratio of an episode's distance to its kind's ref (0 without episodes); *which (may
+ * be NULL) gets that episode's index, or -1. */
+double gpm_contact_slide_worst(const gpm_slide_t *ep, int n, const double ref[2], int *which);
+
 /* Percentile p (0..100) of v (n values, sorted in place), linear between order statistics; NAN
  * for n == 0. */
 double gpm_percentile(double *v, int n, double p);

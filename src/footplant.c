@@ -10,6 +10,8 @@
 
 void gpm_footplant_opts_init(gpm_footplant_opts_t *o)
 {
+    o->slide_ref[0] = o->slide_ref[1] = INFINITY;
+    o->slide_factor = 1.25;
     o->release = 0.2;
     o->release_speed = 0.25;
     o->hold_speed = 0.5;
@@ -37,20 +39,6 @@ static int root_joint(const gpm_skeleton_t *s, int col[3])
     return -1;
 }
 
-/* Speed of point p at frame t, skeleton units per frame (central differences, one-sided at the
- * ends). */
-static double pt_speed(const double *pts, int n, int np, int p, int t)
-{
-    int a = t > 0 ? t - 1 : t, b = t + 1 < n ? t + 1 : t;
-    if (a == b) return 0;
-    double d2 = 0;
-    for (int i = 0; i < 3; i++) {
-        double d = pts[((size_t)b * np + p) * 3 + i] - pts[((size_t)a * np + p) * 3 + i];
-        d2 += d * d;
-    }
-    return sqrt(d2) / (b - a);
-}
-
 /* Whether foot k holds a point at frame t (its ankle, or its toe when it has one). */
 static int held_k(const unsigned char *contact, int np, int k, int has_toe, int t)
 {
@@ -58,7 +46,8 @@ static int held_k(const unsigned char *contact, int np, int k, int has_toe, int 
 }
 
 int gpm_footplant_apply(gpm_clip_t *c, const gpm_feet_t *f, const double *floor, const unsigned char *contact,
-                        const gpm_footplant_opts_t *o, unsigned char *hold, gpm_footplant_stats_t *st)
+                        const double *clear, const gpm_footplant_opts_t *o, unsigned char *hold,
+                        gpm_footplant_stats_t *st)
 {
     gpm_footplant_stats_t dummy;
     if (!st) st = &dummy;
@@ -82,11 +71,13 @@ int gpm_footplant_apply(gpm_clip_t *c, const gpm_feet_t *f, const double *floor,
     double *prevfr = gpm_malloc((size_t)s->nchan + 1, sizeof *prevfr);
     unsigned char *held = gpm_calloc((size_t)n + 1, 1);
     double *lneed = gpm_calloc((size_t)n + 1, sizeof *lneed), *lift_s = gpm_calloc((size_t)n + 1, sizeof *lift_s);
+    double *speed = gpm_malloc((size_t)n * (size_t)np + 1, sizeof *speed);
     int rc = GPM_ENOMEM;
-    if (!D || !Q || !bend || !drop || !need || !pos || !prevfr || !held || !lneed || !lift_s) goto done;
+    if (!D || !Q || !bend || !drop || !need || !pos || !prevfr || !held || !lneed || !lift_s || !speed) goto done;
     if ((rc = gpm_contact_track(c, f, &pts)) < 0) goto done;
     int E = (int)lround(o->release / c->frame_time);
     const double unit = gpm_contact_unit(s);
+    gpm_contact_speed(pts, n, np, c->frame_time, unit, speed);
     double *rot = pos + 3 * (size_t)s->njoints;
 
     /* Lift-off and touch-down move by nature: a point faster than hold_speed in the first or last
@@ -97,7 +88,7 @@ int gpm_footplant_apply(gpm_clip_t *c, const gpm_feet_t *f, const double *floor,
     memcpy(con, contact, (size_t)n * (size_t)np);
     {
         int ne = (int)lround(o->edge / c->frame_time);
-        double thr = o->hold_speed * c->frame_time / unit; /* skeleton units per frame */
+#define FAST(u) (speed[(size_t)(u) * np + p] > o->hold_speed)
         for (int p = 0; p < np; p++)
             for (int t = 0; t < n;) {
                 if (!con[(size_t)t * np + p]) {
@@ -106,17 +97,17 @@ int gpm_footplant_apply(gpm_clip_t *c, const gpm_feet_t *f, const double *floor,
                 }
                 int e = t;
                 while (e < n && con[(size_t)e * np + p]) e++;
-                /* as eval leaves out a contact's ends: a short contact keeps its middle half, and an
-                 * end the clip cuts is no touch-down or lift-off */
+                /* as eval leaves out a contact's ends: a short contact keeps its middle half (one
+                 * shorter than 4 frames is held whole), and an end the clip cuts is no touch-down or
+                 * lift-off */
                 int me = (ne < (e - t) / 4 ? ne : (e - t) / 4) - 1; /* the held frame beside the
                                                                       * release moves too (central
                                                                       * differences) */
-                for (int u = e - 1, k = 0; e < n && u > t && k < me && pt_speed(pts, n, np, p, u) > thr; u--, k++)
-                    con[(size_t)u * np + p] = 0;
-                for (int u = t, k = 0; t > 0 && u < e - 1 && k < me && pt_speed(pts, n, np, p, u) > thr; u++, k++)
-                    con[(size_t)u * np + p] = 0;
+                for (int u = e - 1, k = 0; e < n && u > t && k < me && FAST(u); u--, k++) con[(size_t)u * np + p] = 0;
+                for (int u = t, k = 0; t > 0 && u < e - 1 && k < me && FAST(u); u++, k++) con[(size_t)u * np + p] = 0;
                 t = e;
             }
+#undef FAST
     }
     contact = con;
 
@@ -192,7 +183,8 @@ int gpm_footplant_apply(gpm_clip_t *c, const gpm_feet_t *f, const double *floor,
                 if (hold) hold[(size_t)t * nf + k] = (unsigned char)nm;
             }
             mode = nm;
-            /* no contact point below its floor */
+            /* no contact point below its floor, and none out of contact below the height it must
+             * clear (a floor slide lifted out of the contact band) */
             double lift = 0, Rq[9], rq[3];
             gpm_expmap_to_mat(q, Rq);
             gpm_mat3_apply(Rq, r, rq);
@@ -200,8 +192,9 @@ int gpm_footplant_apply(gpm_clip_t *c, const gpm_feet_t *f, const double *floor,
                 int pp = 2 * k + p2;
                 if (p2 == 1 && !has_toe) continue;
                 if (!isfinite(floor[pp])) continue;
-                double hgt = A[up] + d[up] + (p2 ? rq[up] : 0);
-                if (floor[pp] - hgt > lift) lift = floor[pp] - hgt;
+                double hgt = A[up] + d[up] + (p2 ? rq[up] : 0), lvl = floor[pp];
+                if (!nm && clear) lvl += clear[(size_t)t * np + pp];
+                if (lvl - hgt > lift) lift = lvl - hgt;
             }
             if (nm) {
                 d[up] += lift;
@@ -368,24 +361,76 @@ done:
     free(held);
     free(lneed);
     free(lift_s);
+    free(speed);
     return rc;
+}
+
+/* The height above its floor (skeleton units) each point must clear out of contact: the contact
+ * band's top through every floor slide (contact.h) longer than o->slide_factor x the sources'
+ * figure of its kind, 0 elsewhere, tapered to 0 over `release` towards a frame where the foot is
+ * in contact. Returns how many slides that raises, or GPM_ENOMEM. */
+static int slide_clearance(const double *pts, const unsigned char *contact, const gpm_clip_t *c, const gpm_feet_t *f,
+                           const double *floor, const gpm_contact_opts_t *co, const gpm_footplant_opts_t *o,
+                           double *clear)
+{
+    int n = c->nframes, np = f->npoints, max = np * ((n + 1) / 2) + 1, count = 0;
+    const double unit = gpm_contact_unit(c->skel);
+    double *speed = gpm_malloc((size_t)n * (size_t)np + 1, sizeof *speed);
+    gpm_slide_t *ep = gpm_malloc((size_t)max, sizeof *ep);
+    memset(clear, 0, (size_t)n * (size_t)np * sizeof *clear);
+    if (!speed || !ep) {
+        free(speed);
+        free(ep);
+        return GPM_ENOMEM;
+    }
+    gpm_contact_speed(pts, n, np, c->frame_time, unit, speed);
+    int ns = gpm_contact_slides(pts, speed, contact, n, np, c->frame_time, unit, c->skel->up, floor, co, ep, max);
+    int E = (int)lround(o->release / c->frame_time);
+    for (int i = 0; i < ns; i++) {
+        int p = ep[i].point, mate = p % 2 ? p - 1 : p + 1 < np ? p + 1 : p;
+        if (!(ep[i].dist > o->slide_factor * o->slide_ref[p % 2])) continue;
+        for (int t = ep[i].first; t < ep[i].first + ep[i].n; t++) {
+            /* A slide that ends in a touch-down comes down to it as a swing foot does: raised
+             * to the band's top up to the contact, the foot dropped 4 cm in a frame and the knee
+             * took it (the demo's walk -> walk, 2x the sources' p99 acceleration). */
+            int d = E;
+            for (int u = t - E; u <= t + E; u++)
+                if (u >= 0 && u < n && (contact[(size_t)u * np + p] || contact[(size_t)u * np + mate]) && abs(u - t) < d)
+                    d = abs(u - t);
+            clear[(size_t)t * np + p] = co->enter_height / unit * (E > 0 ? ease((double)d / E) : 1);
+        }
+        count++;
+    }
+    free(speed);
+    free(ep);
+    return count;
 }
 
 int gpm_footplant_fix(gpm_clip_t *c, const gpm_feet_t *f, const double *floor, const gpm_contact_opts_t *co,
                       const gpm_footplant_opts_t *o, gpm_footplant_stats_t *st)
 {
-    double *pts = NULL;
+    double *pts = NULL, *clear = NULL, *first = NULL;
     unsigned char *contact = NULL;
     gpm_footplant_stats_t one, *acc = st;
     int rc = 0;
     size_t nc = (size_t)c->nframes * (size_t)f->npoints;
-    if (!(contact = gpm_malloc(nc + 1, 1))) return GPM_ENOMEM;
+    if (!(contact = gpm_malloc(nc + 1, 1)) || !(clear = gpm_malloc(nc + 1, sizeof *clear))) {
+        free(contact);
+        return GPM_ENOMEM;
+    }
     if (acc) memset(acc, 0, sizeof *acc);
+    if (!(o->slide_factor > 0) || !(o->slide_ref[0] >= 0) || !(o->slide_ref[1] >= 0)) {
+        free(contact);
+        free(clear);
+        return gpm_error(GPM_EUSAGE, "foot cleanup: slide factor %g, slide figures %g, %g", o->slide_factor,
+                         o->slide_ref[0], o->slide_ref[1]);
+    }
     /* Moving a foot can bring it down, slowly, in frames where it was not in contact before (a
      * hold eases out into a lowered swing): detect again on the result, as eval will, and hold
      * those too, until the contacts no longer change (a few passes). */
     for (int pass = 0; pass < 4; pass++) {
         if ((rc = gpm_contact_track(c, f, &pts)) < 0) break;
+        if (pass == 0) first = pts; /* for the largest correction, below */
         unsigned char *prev = pass ? gpm_malloc(nc + 1, 1) : NULL;
         if (pass && !prev) {
             rc = GPM_ENOMEM;
@@ -394,20 +439,37 @@ int gpm_footplant_fix(gpm_clip_t *c, const gpm_feet_t *f, const double *floor, c
         if (prev) memcpy(prev, contact, nc);
         rc = gpm_contact_detect(pts, c->nframes, f->npoints, c->frame_time, gpm_contact_unit(c->skel), c->skel->up,
                                 floor, co, contact);
-        free(pts);
-        pts = NULL;
-        int same = prev && memcmp(prev, contact, nc) == 0;
+        int same = prev && memcmp(prev, contact, nc) == 0, nslides = 0;
         free(prev);
+        if (rc >= 0 && !same) rc = nslides = slide_clearance(pts, contact, c, f, floor, co, o, clear);
+        if (pts != first) free(pts);
+        pts = NULL;
         if (rc < 0 || same) break;
-        if ((rc = gpm_footplant_apply(c, f, floor, contact, o, NULL, &one)) < 0) break;
+        if ((rc = gpm_footplant_apply(c, f, floor, contact, clear, o, NULL, &one)) < 0) break;
         if (acc) {
             if (one.frames_locked > acc->frames_locked) acc->frames_locked = one.frames_locked;
-            if (one.max_shift > acc->max_shift) acc->max_shift = one.max_shift;
             acc->max_root_drop += one.max_root_drop;
             if (one.max_residual > acc->max_residual) acc->max_residual = one.max_residual;
+            acc->slides_raised += nslides;
         }
     }
+    /* the largest correction of an ankle over all passes, and its frame */
+    if (rc >= 0 && acc && first && (rc = gpm_contact_track(c, f, &pts)) >= 0) {
+        acc->max_shift_frame = -1;
+        for (size_t t = 0; t < (size_t)c->nframes; t++)
+            for (int p = 0; p < f->npoints; p += 2) {
+                const double *a = first + (t * (size_t)f->npoints + (size_t)p) * 3, *b = pts + (t * (size_t)f->npoints + (size_t)p) * 3;
+                double d = sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+                if (d > acc->max_shift) {
+                    acc->max_shift = d;
+                    acc->max_shift_frame = (int)t;
+                }
+            }
+        rc = 0;
+    }
+    free(first);
     free(pts);
     free(contact);
-    return rc;
+    free(clear);
+    return rc < 0 ? rc : 0;
 }

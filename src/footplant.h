@@ -18,7 +18,9 @@
  *    longer where it would return faster than `release_speed`.
  *  - the foot is raised wherever a contact point would go below its floor (out of contact: by a
  *    smooth upper envelope over `release` of what each frame needs, falling to zero at a held
- *    frame next to it, so a foot that sinks as it lifts off is raised smoothly from its hold).
+ *    frame next to it, so a foot that sinks as it lifts off is raised smoothly from its hold),
+ *    and likewise wherever a point out of contact is below the height `clear` asks (a floor slide,
+ *    contact.h, raised out of the contact band: a blend that sweeps a foot along the floor).
  * The root is lowered, by a smooth upper envelope over `release` of what each frame needs, so
  * that each leg reaches its target within `reach` of its full length; then two-link IK
  * (legik.h) puts each ankle on its target and keeps the foot's world orientation. */
@@ -28,6 +30,12 @@
 #include "contact.h"
 
 typedef struct {
+    double slide_ref[2]; /* metres: the sources' floor-slide figure (contact.h's
+                          * gpm_contact_slide_ref) of ankles (0) and toes (1), as export takes it
+                          * [INFINITY: no slide raised] */
+    double slide_factor; /* gpm_footplant_fix raises a floor slide longer than this x slide_ref out
+                          * of the contact band (eval fails a clip at 1.5x; below 1.25x the sources'
+                          * own slides vary: Bandai walk + run clips' captured frames reach 1.17x) [1.25] */
     double release; /* seconds over which a released foot's correction eases out [0.2] */
     double release_speed; /* m/s: a larger correction eases out over longer, so that the foot
                            * returns at most this fast (0: always `release`) [0.25] */
@@ -39,24 +47,30 @@ typedef struct {
 
 typedef struct {
     int frames_locked;      /* frames with a foot held (either point of either foot) */
-    double max_shift;       /* largest correction of an ankle target, skeleton units */
+    double max_shift;       /* largest correction of an ankle target, skeleton units (fix: the
+                             * largest distance an ankle moved, over all passes) */
+    int max_shift_frame;    /* fix: the frame of max_shift (0-based; -1 none) */
+    int slides_raised;      /* fix: floor slides raised, summed over passes */
     double max_root_drop;   /* largest root lowering, skeleton units */
     double max_residual;    /* largest distance left between an ankle and its target */
 } gpm_footplant_stats_t;
 
 void gpm_footplant_opts_init(gpm_footplant_opts_t *o);
 
-/* Apply the cleanup to c in place (see above). contact: nframes x f->npoints; floor: npoints.
- * hold (may be NULL; nframes x f->nfeet) receives which point each foot holds per frame: 0 none,
- * 1 ankle, 2 toe. st may be NULL. 0, GPM_EUSAGE (bad options or a clip without a movable root),
- * GPM_ENOMEM. */
+/* Apply the cleanup to c in place (see above). contact: nframes x f->npoints; floor: npoints;
+ * clear (may be NULL; nframes x npoints): the height above its floor, skeleton units, a point
+ * must have where its foot is not held. hold (may be NULL; nframes x f->nfeet) receives which
+ * point each foot holds per frame: 0 none, 1 ankle, 2 toe. st may be NULL. 0, GPM_EUSAGE (bad
+ * options or a clip without a movable root), GPM_ENOMEM. */
 int gpm_footplant_apply(gpm_clip_t *c, const gpm_feet_t *f, const double *floor, const unsigned char *contact,
-                        const gpm_footplant_opts_t *o, unsigned char *hold, gpm_footplant_stats_t *st) GPM_RESULT_USED;
+                        const double *clear, const gpm_footplant_opts_t *o, unsigned char *hold,
+                        gpm_footplant_stats_t *st) GPM_RESULT_USED;
 
-/* Detect the contacts of c with co and floor, then apply the cleanup; detect again on the result
- * and apply again while the contacts change (at most 4 passes: moving a foot can bring it down
- * slowly where it was not in contact before). What export does to every clip. st: the largest
- * figures of any pass (the root drops summed). 0 or a negative status. */
+/* Detect the contacts of c with co and floor, and its floor slides longer than o->slide_factor x o->slide_ref (to
+ * clear the contact band there), then apply the cleanup; detect again on the result and apply
+ * again while the contacts change (at most 4 passes: moving a foot can bring it down slowly where
+ * it was not in contact before). What export does to every clip. st: the largest figures of any
+ * pass (the root drops and slides summed; max_shift over all passes). 0 or a negative status. */
 int gpm_footplant_fix(gpm_clip_t *c, const gpm_feet_t *f, const double *floor, const gpm_contact_opts_t *co,
                       const gpm_footplant_opts_t *o, gpm_footplant_stats_t *st) GPM_RESULT_USED;
 

@@ -7,7 +7,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "contact.h"
 #include "feature.h"
+#include "legik.h"
 #include "model.h"
 #include "strbuf.h"
 #include "synth.h"
@@ -29,6 +31,53 @@ static inline gpm_clip_t *fx_synth(gpm_synth_action_t a, double seconds, unsigne
     assert_int_equal(gpm_synth_clip(&o, &c), 0);
     c->source = gpm_strdup(a == GPM_SYNTH_JOG ? "jog.bvh" : "walk.bvh");
     return c;
+}
+
+/* The first swing of foot k (contacts con, n frames x np points) starting in [from, to): a run of
+ * at least 8 frames in which neither of its points is in contact, [*a, *b). */
+static inline void fx_swing(const unsigned char *con, int n, int np, int k, int from, int to, int *a, int *b)
+{
+    *a = *b = -1;
+    for (int t = from; t < n && *b < 0; t++) {
+        int on = con[t * np + 2 * k] || con[t * np + 2 * k + 1];
+        if (!on && *a < 0 && t < to) *a = t;
+        if (on && *a >= 0) {
+            if (t - *a >= 8) *b = t;
+            else *a = -1;
+        }
+    }
+    assert_true(*a > 0 && *b > *a);
+}
+
+/* A foot gliding along the floor, as a blend that sweeps a swinging foot over it: from frame a to
+ * b - 1 foot k's ankle of c is brought down to `level` (up coordinate, skeleton units; ramped in
+ * and out over `ramp` frames), or as far down as the leg reaches, by two-link leg IK that keeps
+ * the foot's world orientation, moving on as it did across the floor. Returns the distance the
+ * ankle then covers across the floor from a to b - 1 (skeleton units). */
+static inline double fx_glide(gpm_clip_t *c, const gpm_feet_t *f, int k, double level, int a, int b, int ramp)
+{
+    const gpm_skeleton_t *s = c->skel;
+    double *pos = malloc((size_t)s->njoints * 3 * sizeof *pos), prev[3] = {0, 0, 0}, dist = 0;
+    assert_non_null(pos);
+    for (int t = a; t < b; t++) {
+        double *fr = c->data + (size_t)t * s->nchan, target[3];
+        int in = t - a + 1, out = b - t;
+        double w = in < out ? in : out, d2 = 0;
+        w = w >= ramp ? 1 : w / ramp;
+        gpm_skeleton_fk(s, fr, pos, NULL);
+        memcpy(target, pos + 3 * f->ankle[k], sizeof target);
+        target[s->up] = (1 - w) * target[s->up] + w * level;
+        gpm_leg_t leg = {f->hip[k], f->knee[k], f->ankle[k]};
+        assert_true(gpm_leg_ik(s, &leg, target, NULL, 0.995, 1, fr) >= 0);
+        gpm_skeleton_fk(s, fr, pos, NULL);
+        const double *A = pos + 3 * f->ankle[k];
+        for (int i = 0; i < 3; i++)
+            if (i != s->up) d2 += (A[i] - prev[i]) * (A[i] - prev[i]);
+        if (t > a) dist += sqrt(d2);
+        memcpy(prev, A, sizeof prev);
+    }
+    free(pos);
+    return dist;
 }
 
 /* A deep copy of a model, through its file form (write, parse). */

@@ -78,6 +78,82 @@ static void test_detector_known_contacts(void **state)
     for (int t = 0; t < N; t++) assert_int_equal(c[t], 0);
 }
 
+/* Floor slides on a constructed foot (ankle and toe, 30 Hz, metres, Y up): planted [0, 15) and
+ * from 35, between them gliding 2 m/s along the floor 5 mm above it (a blend sweeping it over the
+ * floor), then from 40 a real swing that rises 10 cm and passes low only as it leaves and lands.
+ * The glide is one episode per point: frames 15-34, the first and last at 1 m/s (central
+ * differences across the stop), weight 1 - 0.005 / 0.04, so (19 x 2 + 1) / 30 x 0.875 m. */
+static void test_slides_known(void **state)
+{
+    (void)state;
+    enum { N = 70, NP = 2 };
+    double p[N * NP * 3], floor[NP], speed[N * NP];
+    unsigned char c[N * NP];
+    gpm_slide_t ep[NP * ((N + 1) / 2)];
+    gpm_contact_opts_t o;
+    gpm_contact_opts_init(&o);
+    for (int t = 0; t < N; t++) {
+        double x = 2.0 / 30 * fmin(fmax(t - 14, 0), 20), y = 0.005;
+        if (t >= 40 && t < 55) {
+            x += 2.0 / 30 * (t - 39);
+            y = 0.1 * sin(M_PI * (t - 39) / 16.0);
+        } else if (t >= 55) {
+            x += 2.0 / 30 * 16;
+        }
+        double *a = p + (t * NP) * 3, *q = p + (t * NP + 1) * 3;
+        a[0] = x, a[1] = 0.08 + y, a[2] = 0; /* the ankle 8 cm above its floor when planted */
+        q[0] = x + 0.15, q[1] = y, q[2] = 0;
+    }
+    floor[0] = 0.08, floor[1] = 0; /* planted and gliding 5 mm above */
+    assert_int_equal(gpm_contact_detect(p, N, NP, 1.0 / 30, 1.0, 1, floor, &o, c), 0);
+    for (int t = 0; t < 15; t++) assert_true(c[t * NP] && c[t * NP + 1]);
+    for (int t = 15; t < 35; t++) assert_false(c[t * NP] || c[t * NP + 1]);
+    assert_true(c[36 * NP] && c[36 * NP + 1]);
+    gpm_contact_speed(p, N, NP, 1.0 / 30, 1.0, speed);
+    int n = gpm_contact_slides(p, speed, c, N, NP, 1.0 / 30, 1.0, 1, floor, &o, ep, NP * ((N + 1) / 2));
+    assert_true(n >= 2);
+    const double glide = 39.0 / 30 * (1 - 0.005 / 0.04);
+    int seen[NP] = {0, 0};
+    for (int i = 0; i < n; i++) {
+        printf("# slide: point %d frames %d-%d distance %.4f m, lowest %.4f m\n", ep[i].point, ep[i].first,
+               ep[i].first + ep[i].n - 1, ep[i].dist, ep[i].hmin);
+        if (ep[i].first == 15) {
+            assert_int_equal(ep[i].n, 20);
+            assert_true(fabs(ep[i].dist - glide) < 1e-9);
+            assert_true(fabs(ep[i].hmin - 0.005) < 1e-9);
+            seen[ep[i].point]++;
+        } else {
+            assert_true(ep[i].first >= 39 && ep[i].first + ep[i].n <= 57); /* the real swing leaves and lands */
+            assert_true(ep[i].dist < 0.1 * glide);
+        }
+    }
+    assert_int_equal(seen[0], 1);
+    assert_int_equal(seen[1], 1);
+    /* counted without storing, and no more stored than asked */
+    assert_int_equal(gpm_contact_slides(p, speed, c, N, NP, 1.0 / 30, 1.0, 1, floor, &o, NULL, 0), n);
+    assert_int_equal(gpm_contact_slides(p, speed, c, N, NP, 1.0 / 30, 1.0, 1, floor, &o, ep, 1), n);
+    /* the same glide 3 cm up counts less, and at the band's top (4 cm) not at all */
+    for (int t = 15; t < 35; t++) p[(t * NP) * 3 + 1] += 0.03, p[(t * NP + 1) * 3 + 1] += 0.03;
+    n = gpm_contact_slides(p, speed, c, N, NP, 1.0 / 30, 1.0, 1, floor, &o, ep, NP * ((N + 1) / 2));
+    for (int i = 0; i < n; i++)
+        if (ep[i].first == 15) assert_true(fabs(ep[i].dist - 39.0 / 30 * (1 - 0.035 / 0.04)) < 1e-9);
+    for (int t = 15; t < 35; t++) p[(t * NP) * 3 + 1] += 0.0051, p[(t * NP + 1) * 3 + 1] += 0.0051;
+    n = gpm_contact_slides(p, speed, c, N, NP, 1.0 / 30, 1.0, 1, floor, &o, ep, NP * ((N + 1) / 2));
+    for (int i = 0; i < n; i++) assert_true(ep[i].first != 15);
+    /* the sources' figure: per kind the p95 of the episodes, at least enter_speed x min_contact */
+    gpm_slide_t src[21];
+    for (int i = 0; i < 20; i++) src[i] = (gpm_slide_t){2 * (i % 2), 3 * i, 2, 0.01 * (i + 1), 0};
+    src[20] = (gpm_slide_t){1, 5, 2, 0.02, 0}; /* one toe slide, under the least figure */
+    double ref[2];
+    assert_int_equal(gpm_contact_slide_ref(src, 21, &o, ref), 0);
+    assert_true(fabs(ref[0] - (0.19 + 0.05 * 0.01)) < 1e-12); /* 95% of 19 steps past the first */
+    assert_true(fabs(ref[1] - 0.35 * 0.1) < 1e-12);
+    int w = -2;
+    assert_true(fabs(gpm_contact_slide_worst(src, 21, ref, &w) - 0.2 / ref[0]) < 1e-12);
+    assert_int_equal(w, 19);
+    assert_true(gpm_contact_slide_worst(src, 0, ref, &w) == 0 && w == -1);
+}
+
 static void test_feet_found(void **state)
 {
     (void)state;
@@ -233,7 +309,7 @@ static void test_footplant_holds_through_blend(void **state)
     free(pts);
     gpm_footplant_stats_t st;
     unsigned char *hold = malloc((size_t)n * f.nfeet);
-    assert_int_equal(gpm_footplant_apply(c, &f, floor, con, &fo, hold, &st), 0);
+    assert_int_equal(gpm_footplant_apply(c, &f, floor, con, NULL, &fo, hold, &st), 0);
     assert_true(st.max_residual < 1e-4);
     assert_int_equal(gpm_contact_track(c, &f, &pts), 0);
     double worst = 0, sink = 0;
@@ -326,7 +402,7 @@ static void test_footplant_liftoff_smooth(void **state)
     for (int t = te + 1; t < te + 10; t++)
         for (int q = 0; q < 2; q++) sunk = fmax(sunk, floor[q] - raw[(t * np + q) * 3 + up]);
     assert_true(sunk > 2); /* the swinging foot goes below its floor before the cleanup */
-    assert_int_equal(gpm_footplant_apply(c, &f, floor, con, &fo, hold, NULL), 0);
+    assert_int_equal(gpm_footplant_apply(c, &f, floor, con, NULL, &fo, hold, NULL), 0);
     assert_int_equal(gpm_contact_track(c, &f, &pts), 0);
     for (int k = 0; k < n * np * 3; k++) raw[k] = pts[k] - raw[k]; /* the correction */
     double pop = fmax(track_acc(raw, np, 0, te - 3, te + 10), track_acc(raw, np, 1, te - 3, te + 10));
@@ -353,15 +429,92 @@ static void test_footplant_liftoff_smooth(void **state)
     gpm_clip_destroy(c);
 }
 
+/* The worst floor slide of clip c over ref (gpm_contact_slide_worst). */
+static double worst_slide(const gpm_clip_t *c, const gpm_feet_t *f, const double *floor, const double ref[2])
+{
+    gpm_contact_opts_t co;
+    gpm_slide_t *ep = NULL;
+    int n = 0;
+    gpm_contact_opts_init(&co);
+    assert_int_equal(gpm_contact_clip_slides(c, f, floor, &co, &ep, &n), 0);
+    double w = gpm_contact_slide_worst(ep, n, ref, NULL);
+    free(ep);
+    return w;
+}
+
+/* A swinging foot a blend sweeps along the floor: the clean walk's left foot brought down to 3 mm
+ * above its floor through the middle of a swing (fx_glide). The cleanup, given the clean walk's own
+ * floor-slide figure, raises it out of the contact band: the clip's worst slide ends within
+ * slide_factor of that figure (from several times it), smoothly (the correction's acceleration under
+ * the clean walk's largest foot acceleration) and with no point below its floor; without the
+ * figure (the default) it is left as it was. */
+static void test_footplant_lifts_glide(void **state)
+{
+    (void)state;
+    gpm_feet_t f;
+    gpm_footplant_opts_t fo;
+    gpm_contact_opts_t co;
+    gpm_footplant_opts_init(&fo);
+    gpm_contact_opts_init(&co);
+    double *pts = NULL, *raw = NULL, floor[4], ref[2];
+    unsigned char *con = NULL;
+    gpm_clip_t *c = walk_contacts(&f, floor, &con, &pts);
+    int n = c->nframes, np = f.npoints, up = c->skel->up;
+    double clean = fmax(track_acc(pts, np, 0, 0, n - 1), track_acc(pts, np, 1, 0, n - 1));
+    gpm_slide_t *ep = NULL;
+    int nep = 0;
+    assert_int_equal(gpm_contact_clip_slides(c, &f, floor, &co, &ep, &nep), 0);
+    assert_int_equal(gpm_contact_slide_ref(ep, nep, &co, ref), 0);
+    free(ep);
+    double w0 = worst_slide(c, &f, floor, ref);
+    /* the left foot's first swing after half a second: a run out of contact */
+    int a, b;
+    fx_swing(con, n, np, 0, 15, n, &a, &b);
+    double dist = fx_glide(c, &f, 0, floor[0] + 0.3, a + 1, b - 1, 2);
+    double w1 = worst_slide(c, &f, floor, ref);
+    assert_int_equal(gpm_contact_track(c, &f, &raw), 0);
+    gpm_clip_t *keep = gpm_clip_dup(c);
+    gpm_footplant_stats_t st;
+    assert_int_equal(gpm_footplant_fix(keep, &f, floor, &co, &fo, &st), 0);
+    double w_default = worst_slide(keep, &f, floor, ref);
+    memcpy(fo.slide_ref, ref, sizeof fo.slide_ref);
+    assert_int_equal(gpm_footplant_fix(c, &f, floor, &co, &fo, &st), 0);
+    double w2 = worst_slide(c, &f, floor, ref);
+    free(pts);
+    assert_int_equal(gpm_contact_track(c, &f, &pts), 0);
+    for (int k = 0; k < n * np * 3; k++) raw[k] = pts[k] - raw[k]; /* the correction */
+    double pop = fmax(track_acc(raw, np, 0, a - 8, b + 8), track_acc(raw, np, 1, a - 8, b + 8)), sink = 0;
+    for (int t = 0; t < n; t++)
+        for (int q = 0; q < np; q++) sink = fmax(sink, floor[q] - pts[(t * np + q) * 3 + up]);
+    printf("# glide over frames %d-%d, %.1f cm across the floor: worst slide %.2f x the clean walk's (clean %.2f, "
+           "left by the default cleanup %.2f), %.2f after the cleanup raised %d; the correction's acceleration "
+           "%.3f cm/frame^2 (the clean walk's largest foot acceleration %.3f), deepest %.4f mm below floor\n",
+           a + 2, b - 1, dist, w1, w0, w_default, w2, st.slides_raised, pop, clean, 10 * sink);
+    assert_true(w0 <= fo.slide_factor);
+    assert_true(w1 > 2 * fo.slide_factor);
+    assert_true(w_default > 2 * fo.slide_factor);
+    assert_true(st.slides_raised >= 1);
+    assert_true(w2 <= fo.slide_factor);
+    assert_true(pop < clean);
+    assert_true(sink < 0.01);
+    free(pts);
+    free(raw);
+    free(con);
+    gpm_clip_destroy(keep);
+    gpm_clip_destroy(c);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_detector_known_contacts),
+        cmocka_unit_test(test_slides_known),
         cmocka_unit_test(test_feet_found),
         cmocka_unit_test(test_leg_ik_reaches),
         cmocka_unit_test(test_leg_ik_straight_knee_bends_as_told),
         cmocka_unit_test(test_footplant_holds_through_blend),
         cmocka_unit_test(test_footplant_liftoff_smooth),
+        cmocka_unit_test(test_footplant_lifts_glide),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

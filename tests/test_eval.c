@@ -16,6 +16,7 @@
 #include "export.h"
 #include "feature.h"
 #include "fileio.h"
+#include "fixture.h"
 #include "model.h"
 #include "pipeline.h"
 #include "synth.h"
@@ -738,6 +739,76 @@ static void test_clips_known_slide(void **state)
     gpm_model_destroy(&m);
 }
 
+/* A floor slide eval sees: the walk source clip passes the slide check (its own touch-downs are
+ * the sources' figure), and the same clip with its left foot swept along the floor through a swing
+ * (fx_glide, 3 mm above its floor) fails it, the slide's distance at most the glide's (weighted
+ * by closeness to the floor). A factor under the clean clip's ratio fails it too, one over the
+ * glide's passes the glide. */
+static void test_clips_floor_slide(void **state)
+{
+    (void)state;
+    gpm_clip_t *w = synth(GPM_SYNTH_WALK, 1), *j = synth(GPM_SYNTH_JOG, 2);
+    gpm_model_t *m = base_model(w, j, "walk", "jog");
+    gpm_clip_t *src = NULL;
+    assert_int_equal(gpm_export_source_clip(m, 0, &src), 0);
+    gpm_feet_t f;
+    gpm_contact_opts_t co;
+    double floor[GPM_CONTACT_MAX_POINTS], *pts = NULL;
+    gpm_contact_opts_init(&co);
+    assert_int_equal(gpm_export_feet(m, NULL, &co, &f, floor), 2);
+    int n = src->nframes, np = f.npoints, a, b;
+    unsigned char *con = malloc((size_t)n * np);
+    assert_int_equal(gpm_contact_track(src, &f, &pts), 0);
+    assert_int_equal(gpm_contact_detect(pts, n, np, src->frame_time, gpm_contact_unit(src->skel), src->skel->up, floor,
+                                        &co, con), 0);
+    fx_swing(con, n, np, 0, 30, n - 30 - 8, &a, &b); /* a left swing inside the transition's frames */
+    gpm_clip_t *gl = gpm_clip_dup(src);
+    double dist = fx_glide(gl, &f, 0, floor[0] + 0.003 / gpm_contact_unit(src->skel), a + 1, b - 1, 2) *
+                  gpm_contact_unit(src->skel);
+    gpm_eval_clip_t clips[2] = {{"walk.bvh", src, 0, 0, 30, n - 60, 30, 0}, {"glide.bvh", gl, 0, 0, 30, n - 60, 30, 0}};
+    gpm_eval_t *e = NULL;
+    assert_int_equal(gpm_eval_clips(m, NULL, clips, 2, &e), 0);
+    const gpm_eval_clipres_t *A = &e->clips[0], *B = &e->clips[1];
+    print_message("floor slide: the sources' figure %.3f / %.3f m (ankles / toes); walk worst %.3f m (%.2f x); glide "
+                  "%.3f m across the floor, worst slide %.3f m (%.2f x), verdict %s\n", A->slide_ref[0], A->slide_ref[1],
+                  A->slide_m, A->slide_ratio, dist, B->slide_m, B->slide_ratio,
+                  B->fails & GPM_EVAL_FAIL_SLIDE ? "slide" : "ok");
+    assert_true(A->known & GPM_EVAL_FAIL_SLIDE);
+    assert_false(A->fails);
+    assert_true(A->slide_ratio <= 1.5);
+    assert_true(B->fails & GPM_EVAL_FAIL_SLIDE);
+    assert_true(B->slide_ratio > 1.5);
+    /* where the swing leg cannot reach that low the foot glides higher, and counts less */
+    assert_true(B->slide_m <= dist && B->slide_m > 0.25 * dist);
+    assert_true(fabs(e->slide_ratio_max - B->slide_ratio) < 1e-12);
+    gpm_str_t s = GPM_STR_INIT;
+    assert_int_equal(gpm_eval_clips_report(e, &s), 0);
+    assert_non_null(strstr(s.s, "FAIL:slide"));
+    assert_non_null(strstr(s.s, "\tslide_ratio="));
+    assert_null(strstr(s.s, "nan"));
+    gpm_str_free(&s);
+    const double ra = A->slide_ratio, rb = B->slide_ratio;
+    gpm_eval_destroy(e);
+    /* a stricter factor fails the clean clip too; a looser one passes the glide */
+    gpm_eval_opts_t o;
+    gpm_eval_opts_init(&o);
+    o.slide_factor = 0.5 * ra;
+    assert_int_equal(gpm_eval_clips(m, &o, clips, 2, &e), 0);
+    assert_true(e->clips[0].fails & GPM_EVAL_FAIL_SLIDE);
+    gpm_eval_destroy(e);
+    o.slide_factor = 2 * rb;
+    assert_int_equal(gpm_eval_clips(m, &o, clips, 2, &e), 0);
+    assert_false(e->clips[1].fails & GPM_EVAL_FAIL_SLIDE);
+    gpm_eval_destroy(e);
+    free(con);
+    free(pts);
+    gpm_clip_destroy(gl);
+    gpm_clip_destroy(src);
+    gpm_clip_destroy(w);
+    gpm_clip_destroy(j);
+    gpm_model_destroy(&m);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -753,6 +824,7 @@ int main(void)
         cmocka_unit_test(test_cli),
         cmocka_unit_test(test_pipeline_synth),
         cmocka_unit_test(test_clips_known_slide),
+        cmocka_unit_test(test_clips_floor_slide),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

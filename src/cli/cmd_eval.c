@@ -25,6 +25,9 @@ static void usage(FILE *fp)
             "sources), every figure comes from the clips as written, in world joint positions:\n"
             "  contacts found in the motion (the same detector export uses), foot speed in contact\n"
             "    (median, p95, p95 over the sources' p95), floor penetration (mm below the sources' floor),\n"
+            "  floor slides (a foot out of contact, within the contact band of its floor and faster than\n"
+            "    a contact starts: the worst slide's distance, weighted by closeness to the floor, over\n"
+            "    the sources' p95),\n"
             "  seam jumps (largest joint step at a seam over the sources' p99), smoothness and\n"
             "    plausibility over the clips' rotations, the transition's duration, the lead-in and\n"
             "    lead-out shown; one verdict per clip (ok, or the checks it fails) and a summary.\n"
@@ -55,16 +58,17 @@ static void usage(FILE *fp)
             "      --foot-factor F     a clip fails when its p95 foot speed in contact is above F x the\n"
             "                          sources' p95 [%g]\n"
             "      --floor-mm MM       ... or a foot goes deeper than MM below the floor [%g]\n"
+            "      --slide-factor F    ... or a foot slides along the floor more than F x the sources' [%g]\n"
             "      --min-action T      ... or shows less of either action (seconds; a third of a clip\n"
             "                          shorter than 3 T) [%gs]\n"
             "  -o, --output FILE       write the whole report to FILE (atomically)\n"
             "  -v, --verbose / -q, --quiet\n"
             "  -h, --help              this help\n",
             d.heldout_every, d.noise, d.smooth_pct, d.smooth_factor, d.contact_height, d.contact_pct,
-            d.seam_window, d.foot_factor, d.floor_mm, d.min_action);
+            d.seam_window, d.foot_factor, d.floor_mm, d.slide_factor, d.min_action);
 }
 
-enum { O_HELD = 3100, O_NOISE, O_SPCT, O_SFAC, O_CH, O_CPCT, O_WIN, O_CLIP, O_FEET, O_FFAC, O_FLOOR, O_MINACT };
+enum { O_HELD = 3100, O_NOISE, O_SPCT, O_SFAC, O_CH, O_CPCT, O_WIN, O_CLIP, O_FEET, O_FFAC, O_FLOOR, O_MINACT, O_SLIDE };
 
 static int parse_pos(const char *name, const char *arg, double *out)
 {
@@ -216,7 +220,8 @@ int gpm_cmd_eval(int argc, char **argv)
         {"seam-window", required_argument, NULL, O_WIN},    {"dir", required_argument, NULL, 'd'},
         {"clip", required_argument, NULL, O_CLIP},          {"feet", required_argument, NULL, O_FEET},
         {"foot-factor", required_argument, NULL, O_FFAC},   {"floor-mm", required_argument, NULL, O_FLOOR},
-        {"min-action", required_argument, NULL, O_MINACT},  GPM_COMMON_LONGOPTS,
+        {"min-action", required_argument, NULL, O_MINACT},  {"slide-factor", required_argument, NULL, O_SLIDE},
+        GPM_COMMON_LONGOPTS,
         {NULL, 0, NULL, 0}};
     gpm_common_opts_t co;
     gpm_eval_opts_t o;
@@ -237,6 +242,7 @@ int gpm_cmd_eval(int argc, char **argv)
         case O_FEET: o.feet = optarg; break;
         case O_FFAC: if (parse_pos("foot-factor", optarg, &o.foot_factor) < 0) goto usage_fail; break;
         case O_FLOOR: if (parse_pos("floor-mm", optarg, &o.floor_mm) < 0) goto usage_fail; break;
+        case O_SLIDE: if (parse_pos("slide-factor", optarg, &o.slide_factor) < 0) goto usage_fail; break;
         case O_MINACT: {
             int fr = 0;
             double sec = -1;
