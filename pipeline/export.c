@@ -501,9 +501,10 @@ int gpm_stage_export(const gpm_model_t *m, const gpm_pipeline_opts_t *o, const c
         }
         if (feet.nfeet > 0) {
             double u = gpm_contact_unit(clip->skel) * 1000;
-            gpm_log(GPM_LOG_INFO, "export: %s: feet held in %d of %d frames, ankles moved up to %.1f mm, root lowered "
-                                  "up to %.1f mm, an ankle left up to %.1f mm from its target",
-                    names[p], fs.frames_locked, clip->nframes, fs.max_shift * u, fs.max_root_drop * u, fs.max_residual * u);
+            gpm_log(GPM_LOG_INFO, "export: %s: feet held in %d of %d frames, %d floor slide%s raised, ankles moved up to "
+                                  "%.1f mm, root lowered up to %.1f mm, an ankle left up to %.1f mm from its target",
+                    names[p], fs.frames_locked, clip->nframes, fs.slides_raised, fs.slides_raised == 1 ? "" : "s",
+                    fs.max_shift * u, fs.max_root_drop * u, fs.max_residual * u);
         }
         snprintf(path, cap, "%s%s%s", outdir, outdir[dl - 1] == '/' ? "" : "/", names[p]);
         PUT(gpm_bvh_save(path, clip, &wo));
