@@ -1556,18 +1556,20 @@ int gpm_eval_clips_report(const gpm_eval_t *e, gpm_str_t *out)
     P("# clips: seconds; foot speed in contact m/s (ratio: p95 over the sources' p95); floor: mm below;\n"
       "# slide: the worst floor slide out of contact, m (weighted by closeness to the floor), and over the sources' p95\n"
       "# seam: largest joint step at a seam over the sources' p99; smoothness: ratios to the sources' p99\n");
-    P("clip\tframes\tduration\tlead_in\ttransition\tlead_out\tfoot_med\tfoot_p95\tfoot_ratio\tfloor_mm\tslide_m\t"
-      "slide_ratio\tseam\tseam_vel\tseam_acc\tinner_vel\tinner_acc\tverdict\n");
+    /* the floor slide's two columns come after the verdict, so that the columns scripts read by
+     * number (scripts/compose_real.sh) stay where they were */
+    P("clip\tframes\tduration\tlead_in\ttransition\tlead_out\tfoot_med\tfoot_p95\tfoot_ratio\tfloor_mm\tseam\t"
+      "seam_vel\tseam_acc\tinner_vel\tinner_acc\tverdict\tslide_m\tslide_ratio\n");
     for (int k = 0; k < e->nclips; k++) {
         const gpm_eval_clipres_t *R = &e->clips[k];
         gpm_eval_verdict(R->fails, v, sizeof v);
         P("%s\t%d\t%.2f\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n", R->name, R->nframes, R->duration,
           cell(a, sizeof a, R->lead_in_s, 2), cell(b, sizeof b, R->trans_s, 2), cell(c, sizeof c, R->lead_out_s, 2),
           cell(d, sizeof d, R->foot_med, 3), cell(f, sizeof f, R->foot_p95, 3), cell(g, sizeof g, R->foot_ratio, 2),
-          cell(h, sizeof h, e->cfeet.npoints ? R->floor_mm : NAN, 1), cell(n1, sizeof n1, R->slide_m, 3),
-          cell(o1, sizeof o1, R->slide_ratio, 2), cell(i1, sizeof i1, R->seam_jump, 2),
+          cell(h, sizeof h, e->cfeet.npoints ? R->floor_mm : NAN, 1), cell(i1, sizeof i1, R->seam_jump, 2),
           cell(j1, sizeof j1, R->seam_vel, 2), cell(k1, sizeof k1, R->seam_acc, 2),
-          cell(l1, sizeof l1, R->inner_vel, 2), cell(m1, sizeof m1, R->inner_acc, 2), v);
+          cell(l1, sizeof l1, R->inner_vel, 2), cell(m1, sizeof m1, R->inner_acc, 2), v,
+          cell(n1, sizeof n1, R->slide_m, 3), cell(o1, sizeof o1, R->slide_ratio, 2));
     }
     P("summary\t%d of %d clips ok\tplausibility all %s 3-dof %s 1-dof %s\n", e->clips_ok, e->nclips,
       cell(a, sizeof a, e->plaus_all, 4), cell(b, sizeof b, e->plaus_3dof, 4), cell(c, sizeof c, e->plaus_1dof, 4));
