@@ -811,8 +811,8 @@ int gpm_compose_run(const gpm_model_t *m, const gpm_compose_script_t *sc, const 
                 (rc = gpm_footplant_fix(c->clip, &feet, floor, &co, &fo, &fs)) < 0)
                 goto done;
             c->foot_frames = fs.frames_locked;
-            c->foot_shift_mm = fs.max_shift * gpm_contact_unit(c->clip->skel) * 1000;
-            c->foot_shift_frame = fs.max_shift_frame > 0 ? fs.max_shift_frame : 0;
+            c->foot_shift_mm = fs.max_hold_shift * gpm_contact_unit(c->clip->skel) * 1000;
+            c->foot_shift_frame = fs.max_hold_frame > 0 ? fs.max_hold_frame : 0;
         }
     }
 

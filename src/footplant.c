@@ -410,18 +410,24 @@ int gpm_footplant_fix(gpm_clip_t *c, const gpm_feet_t *f, const double *floor, c
                       const gpm_footplant_opts_t *o, gpm_footplant_stats_t *st)
 {
     double *pts = NULL, *clear = NULL, *first = NULL;
-    unsigned char *contact = NULL;
+    unsigned char *contact = NULL, *hold = NULL, *held = NULL;
     gpm_footplant_stats_t one, *acc = st;
     int rc = 0;
     size_t nc = (size_t)c->nframes * (size_t)f->npoints;
-    if (!(contact = gpm_malloc(nc + 1, 1)) || !(clear = gpm_malloc(nc + 1, sizeof *clear))) {
+    size_t nh = (size_t)c->nframes * (size_t)f->nfeet;
+    if (!(contact = gpm_malloc(nc + 1, 1)) || !(clear = gpm_malloc(nc + 1, sizeof *clear)) ||
+        !(hold = gpm_malloc(nh + 1, 1)) || !(held = gpm_calloc(nh + 1, 1))) {
         free(contact);
+        free(clear);
+        free(hold);
         return GPM_ENOMEM;
     }
     if (acc) memset(acc, 0, sizeof *acc);
     if (!(o->slide_factor > 0) || !(o->slide_ref[0] >= 0) || !(o->slide_ref[1] >= 0)) {
         free(contact);
         free(clear);
+        free(hold);
+        free(held);
         return gpm_error(GPM_EUSAGE, "foot cleanup: slide factor %g, slide figures %g, %g", o->slide_factor,
                          o->slide_ref[0], o->slide_ref[1]);
     }
@@ -445,7 +451,8 @@ int gpm_footplant_fix(gpm_clip_t *c, const gpm_feet_t *f, const double *floor, c
         if (pts != first) free(pts);
         pts = NULL;
         if (rc < 0 || same) break;
-        if ((rc = gpm_footplant_apply(c, f, floor, contact, clear, o, NULL, &one)) < 0) break;
+        if ((rc = gpm_footplant_apply(c, f, floor, contact, clear, o, hold, &one)) < 0) break;
+        for (size_t k = 0; k < nh; k++) held[k] |= hold[k] != 0;
         if (acc) {
             if (one.frames_locked > acc->frames_locked) acc->frames_locked = one.frames_locked;
             acc->max_root_drop += one.max_root_drop;
@@ -453,20 +460,24 @@ int gpm_footplant_fix(gpm_clip_t *c, const gpm_feet_t *f, const double *floor, c
             acc->slides_raised += nslides;
         }
     }
-    /* the largest correction of an ankle over all passes, and its frame */
+    /* the largest correction of an ankle over all passes, and that of a held one with its frame */
     if (rc >= 0 && acc && first && (rc = gpm_contact_track(c, f, &pts)) >= 0) {
-        acc->max_shift_frame = -1;
+        acc->max_hold_frame = -1;
         for (size_t t = 0; t < (size_t)c->nframes; t++)
-            for (int p = 0; p < f->npoints; p += 2) {
-                const double *a = first + (t * (size_t)f->npoints + (size_t)p) * 3, *b = pts + (t * (size_t)f->npoints + (size_t)p) * 3;
+            for (int k = 0; k < f->nfeet; k++) {
+                const double *a = first + (t * (size_t)f->npoints + 2 * (size_t)k) * 3,
+                             *b = pts + (t * (size_t)f->npoints + 2 * (size_t)k) * 3;
                 double d = sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
-                if (d > acc->max_shift) {
-                    acc->max_shift = d;
-                    acc->max_shift_frame = (int)t;
+                acc->max_shift = fmax(acc->max_shift, d);
+                if (held[t * (size_t)f->nfeet + (size_t)k] && d > acc->max_hold_shift) {
+                    acc->max_hold_shift = d;
+                    acc->max_hold_frame = (int)t;
                 }
             }
         rc = 0;
     }
+    free(hold);
+    free(held);
     free(first);
     free(pts);
     free(contact);

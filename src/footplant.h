@@ -49,7 +49,9 @@ typedef struct {
     int frames_locked;      /* frames with a foot held (either point of either foot) */
     double max_shift;       /* largest correction of an ankle target, skeleton units (fix: the
                              * largest distance an ankle moved, over all passes) */
-    int max_shift_frame;    /* fix: the frame of max_shift (0-based; -1 none) */
+    double max_hold_shift;  /* fix: the largest distance a held ankle moved (a foot the motion
+                             * slid, held where it was planted), skeleton units */
+    int max_hold_frame;     /* fix: its frame (0-based; -1 none) */
     int slides_raised;      /* fix: floor slides raised, summed over passes */
     double max_root_drop;   /* largest root lowering, skeleton units */
     double max_residual;    /* largest distance left between an ankle and its target */

@@ -494,6 +494,11 @@ static void test_footplant_lifts_glide(void **state)
     assert_true(w1 > 2 * fo.slide_factor);
     assert_true(w_default > 2 * fo.slide_factor);
     assert_true(st.slides_raised >= 1);
+    /* the largest move is the lift; a held ankle moves less (the synth walk's planted feet creep
+     * up to 1.7 mm a frame, and a hold keeps them where they were planted) */
+    printf("# largest ankle move %.2f cm, of a held ankle %.4f cm (frame %d)\n", st.max_shift, st.max_hold_shift,
+           st.max_hold_frame);
+    assert_true(st.max_shift > 4 && st.max_hold_shift < 3 && st.max_hold_frame >= 0);
     assert_true(w2 <= fo.slide_factor);
     assert_true(pop < clean);
     assert_true(sink < 0.01);
