@@ -88,7 +88,7 @@ int gpm_contact_detect(const double *pts, int nframes, int npoints, double frame
  * the frame time, each frame weighted by 1 - height / enter_height (a point on the floor counts
  * fully, one at the band's top not at all: a swing foot comes down slowing, a skating one stays
  * fast on the floor; unweighted, the Bandai walk's heel covers 0.4-0.6 m in the band on every
- * step, as much as a blend that drags it 53 cm along the floor). */
+ * step as it comes down, as much as a blend sweeping a foot along the floor). */
 typedef struct {
     int point, first, n;  /* contact point (even: an ankle, odd: a toe), first frame, frames */
     double dist;          /* metres, weighted as above */
