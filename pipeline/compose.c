@@ -273,14 +273,16 @@ typedef struct {
 #define FLAWED_BIT 0x80
 
 /* The cost of playing path p once: 0 when it passes; above any timing when it is a flawed loop,
- * and ten times that when it fails the seam, foot or floor check (a visible snap, a skating or
- * sunken foot) rather than smoothness alone, so that of an action's flawed loops the plan plays
- * one that at least keeps the seam, the feet and the floor (bandai3's run: run-run-2, 1.75x in
- * smoothness, rather than run-run-3, whose seam jump is 1.01 of the sources' p99). */
+ * and ten times that when it fails the seam, foot, floor or floor-slide check (a visible snap, a
+ * skating, sunken or floor-sliding foot) rather than smoothness alone, so that of an action's
+ * flawed loops the plan plays one that at least keeps the seam and the feet (bandai3's run:
+ * run-run-2, 1.75x in smoothness, rather than run-run-3, whose seam jump is 1.01 of the sources'
+ * p99). */
 static double flaw_cost(unsigned char u)
 {
     if (u == 1) return 0;
-    return u & (GPM_EVAL_FAIL_SEAM | GPM_EVAL_FAIL_FOOT | GPM_EVAL_FAIL_FLOOR) ? 10 * FLAWED : FLAWED;
+    return u & (GPM_EVAL_FAIL_SEAM | GPM_EVAL_FAIL_FOOT | GPM_EVAL_FAIL_FLOOR | GPM_EVAL_FAIL_SLIDE) ? 10 * FLAWED
+                                                                                                    : FLAWED;
 }
 
 /* A start |x| frames off its time: beyond tol each frame counts LATE times, so the plan keeps every
@@ -413,7 +415,7 @@ static int as_written(const gpm_model_t *m, const gpm_clip_t *c, gpm_clip_t **ou
 }
 
 /* usable[p] for every kept path: 1 for a switch; for a loop, 1 when its clip as export writes it
- * (1 s either side, feet cleaned) passes eval's seam, smoothness, foot and floor checks, else
+ * (1 s either side, feet cleaned) passes eval's seam, smoothness, foot, floor and floor-slide checks, else
  * FLAWED_BIT | the checks it fails (played only where the script cannot be played without it),
  * since a loop plays again and again and its flaws with it. The loops that fail are listed in
  * dropped. */
@@ -453,15 +455,17 @@ static int loop_check(const gpm_model_t *m, const gpm_compose_opts_t *o, const i
     gpm_eval_opts_init(&eo);
     eo.feet = o->feet;
     if ((rc = gpm_eval_clips(m, &eo, ec, n, &e)) < 0) goto done;
-    const unsigned bad = GPM_EVAL_FAIL_SEAM | GPM_EVAL_FAIL_SMOOTH | GPM_EVAL_FAIL_FOOT | GPM_EVAL_FAIL_FLOOR;
+    const unsigned bad =
+        GPM_EVAL_FAIL_SEAM | GPM_EVAL_FAIL_SMOOTH | GPM_EVAL_FAIL_FOOT | GPM_EVAL_FAIL_FLOOR | GPM_EVAL_FAIL_SLIDE;
     for (int i = 0; i < n; i++) {
         unsigned f = e->clips[i].fails & bad;
         if (!f) continue;
         usable[which[i]] = (unsigned char)(FLAWED_BIT | f);
         names[i][gpm_path_stem_len(names[i], ".bvh")] = '\0';
-        if ((rc = gpm_str_printf(dropped, "%s%s (%s%s%s%s", dropped->l ? ", " : "", names[i],
+        if ((rc = gpm_str_printf(dropped, "%s%s (%s%s%s%s%s", dropped->l ? ", " : "", names[i],
                                  f & GPM_EVAL_FAIL_SEAM ? "seam " : "", f & GPM_EVAL_FAIL_SMOOTH ? "smooth " : "",
-                                 f & GPM_EVAL_FAIL_FOOT ? "foot " : "", f & GPM_EVAL_FAIL_FLOOR ? "floor " : "")) < 0)
+                                 f & GPM_EVAL_FAIL_FOOT ? "foot " : "", f & GPM_EVAL_FAIL_FLOOR ? "floor " : "",
+                                 f & GPM_EVAL_FAIL_SLIDE ? "slide " : "")) < 0)
             goto done;
         dropped->s[--dropped->l] = '\0'; /* the last reason's space */
         if ((rc = gpm_str_puts(dropped, ")")) < 0) goto done;
@@ -860,12 +864,15 @@ int gpm_compose_run(const gpm_model_t *m, const gpm_compose_script_t *sc, const 
             char pn[256] = "?";
             if (path_name(m, flawed[k], pn, sizeof pn) < 0) snprintf(pn, sizeof pn, "?");
             size_t l = strlen(S->note);
-            static const char *what[] = {"seam", "smoothness", "foot", "floor"};
-            char checks[64] = "";
-            int nb = 0;
-            for (int b = 0; b < 4; b++)
+            /* by GPM_EVAL_FAIL_* bit; lead is never among a loop's flaws (loop_check's mask) */
+            static const char *what[] = {"seam", "smoothness", "foot", "floor", "lead", "floor-slide"};
+            char checks[96] = "";
+            int nb = 0, left = 0;
+            for (int b = 0; b < 6; b++) left += (usable[flawed[k]] >> b) & 1;
+            for (int b = 0; b < 6; b++)
                 if (usable[flawed[k]] & (1u << b))
-                    snprintf(checks + strlen(checks), sizeof checks - strlen(checks), "%s%s", nb++ ? " and " : "", what[b]);
+                    snprintf(checks + strlen(checks), sizeof checks - strlen(checks), "%s%s",
+                             nb++ == 0 ? "" : --left > 1 ? ", " : " and ", what[b]);
             snprintf(S->note + l, sizeof S->note - l, "%splays loop %s, which fails eval's %s check%s: the script has no "
                      "other way", l ? "; " : "", pn, checks, nb > 1 ? "s" : "");
         }

@@ -65,7 +65,7 @@ typedef struct {
                               * transition clip (footplant.h; floor from the model's sources) [1] */
     const char *feet;        /* foot joints (contact.h spec), NULL = by name [NULL] */
     int loop_check;          /* play only the loops whose own clip (as export writes it) passes eval's
-                              * seam, smoothness, foot and floor checks [1] */
+                              * seam, smoothness, foot, floor and floor-slide checks [1] */
 } gpm_compose_opts_t;
 
 void gpm_compose_opts_init(gpm_compose_opts_t *o);

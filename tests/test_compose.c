@@ -275,12 +275,13 @@ static void test_timing_why(void **state)
     assert_int_equal(c->steps[1].nframes, 2 + (110 - 101) + 2 + (90 - 36));
     assert_non_null(strstr(c->steps[1].note, "looped back 1 time and left at frame 91 ("));
     gpm_compose_destroy(c);
-    /* a loop that fails eval's checks still plays where nothing else plays the script, and says so */
+    /* a loop that fails eval's checks still plays where nothing else plays the script, and says so
+     * (the 2-frame cut also slides the jog's feet along the floor further than its source does) */
     c = run_check(m, "walk 1s, jog, walk", 1, 1);
     assert_non_null(c);
     assert_int_equal(c->steps[1].loops, 1);
-    assert_non_null(strstr(c->steps[1].note, "plays loop jog-jog-1, which fails eval's seam and smoothness checks: the "
-                                             "script has no other way"));
+    assert_non_null(strstr(c->steps[1].note, "plays loop jog-jog-1, which fails eval's seam, smoothness and floor-slide "
+                                             "checks: the script has no other way"));
     gpm_compose_destroy(c);
     gpm_model_destroy(&m);
     /* a last step longer than its clip, without loops: it ends early and says why */

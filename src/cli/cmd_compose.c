@@ -37,7 +37,7 @@ static void usage(FILE *fp)
             "      --no-foot-fix       do not hold planted feet (export's foot cleanup) [%s]\n"
             "      --feet SPEC         foot joints, \"ANKLE[+TOE],ANKLE[+TOE]\" [%s]\n"
             "      --any-loop          also play loops whose own clip fails eval's seam, smoothness,\n"
-            "                          foot or floor check [%s]\n"
+            "                          foot, floor or floor-slide check [%s]\n"
             "  -o, --output FILE       the clip (.bvh); the report goes beside it as .tsv (required)\n"
             "      --seed N            picks among equally good choices [%lu]\n"
             "  -v, --verbose / -q, --quiet\n"
