@@ -1137,7 +1137,7 @@ int gpm_eval_clips(const gpm_model_t *m, const gpm_eval_opts_t *o, const gpm_eva
     gpm_clip_t *scaled = NULL;
     double *lo = NULL, *hi = NULL, floor[GPM_CONTACT_MAX_POINTS];
     unsigned char *con = NULL;
-    gpm_slide_t *ep = NULL, *slpool = NULL, *slref = NULL;
+    gpm_slide_t *ep = NULL, *slpool = NULL;
     int *sloff = NULL, maxep = 0;
     int rc = GPM_ENOMEM, ntv = 0;
     *out = NULL;
@@ -1254,7 +1254,6 @@ int gpm_eval_clips(const gpm_model_t *m, const gpm_eval_opts_t *o, const gpm_eva
         !(spool = gpm_malloc((size_t)N * (np + 1), sizeof *spool)) || !(soff = gpm_calloc((size_t)m->nseq + 2, sizeof *soff)) ||
         !(ep = gpm_malloc((size_t)(maxep = np * ((maxf + 1) / 2) + 1), sizeof *ep)) ||
         !(slpool = gpm_malloc((size_t)np * ((N + 1) / 2 + m->nseq) + 1, sizeof *slpool)) ||
-        !(slref = gpm_malloc((size_t)np * ((N + 1) / 2 + m->nseq) + 1, sizeof *slref)) ||
         !(sloff = gpm_calloc((size_t)m->nseq + 2, sizeof *sloff)))
         goto fail;
     e->src_foot_med = e->src_foot_p95 = NAN;
@@ -1404,23 +1403,18 @@ int gpm_eval_clips(const gpm_model_t *m, const gpm_eval_opts_t *o, const gpm_eva
                 R->foot_p95 = percentile(pool, npool, 95);
                 R->foot_med = percentile(pool, npool, 50);
                 /* the reference: the sources of the clip's two actions (all, when not known) */
-                const char *aa = K->source_seq >= 0 && K->source_seq < m->nseq ? m->seq[K->source_seq].action : NULL;
-                const char *ab = K->target_seq >= 0 && K->target_seq < m->nseq ? m->seq[K->target_seq].action : NULL;
                 int nr = 0;
                 for (int q = 0; q < m->nseq; q++)
-                    if ((!aa && !ab) || (aa && strcmp(m->seq[q].action, aa) == 0) || (ab && strcmp(m->seq[q].action, ab) == 0))
+                    if (gpm_export_same_actions(m, q, K->source_seq, K->target_seq))
                         for (int u = soff[q]; u < soff[q + 1]; u++) pool[nr++] = spool[u];
                 R->foot_ref = percentile(pool, nr, 95);
                 R->foot_ratio = R->foot_p95 / R->foot_ref;
             }
             {
-                const char *aa = K->source_seq >= 0 && K->source_seq < m->nseq ? m->seq[K->source_seq].action : NULL;
-                const char *ab = K->target_seq >= 0 && K->target_seq < m->nseq ? m->seq[K->target_seq].action : NULL;
-                int nr = 0, w;
-                for (int q = 0; q < m->nseq; q++)
-                    if ((!aa && !ab) || (aa && strcmp(m->seq[q].action, aa) == 0) || (ab && strcmp(m->seq[q].action, ab) == 0))
-                        for (int u = sloff[q]; u < sloff[q + 1]; u++) slref[nr++] = slpool[u];
-                if ((rc = gpm_contact_slide_ref(slref, nr, &o->contact, R->slide_ref)) < 0) goto fail;
+                int w;
+                if ((rc = gpm_export_slide_ref_of(m, slpool, sloff, K->source_seq, K->target_seq, &o->contact,
+                                                  R->slide_ref)) < 0)
+                    goto fail;
                 R->slide_ratio = gpm_contact_slide_worst(ep, ns, R->slide_ref, &w);
                 R->slide_m = w >= 0 ? ep[w].dist : 0;
                 for (int i = 0; i < ns; i++)
@@ -1494,7 +1488,6 @@ fail:
     free(soff);
     free(ep);
     free(slpool);
-    free(slref);
     free(sloff);
     gpm_clip_destroy(scaled);
     free(con);

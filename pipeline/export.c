@@ -169,31 +169,51 @@ int gpm_export_feet(const gpm_model_t *m, const char *spec, const gpm_contact_op
     return f->nfeet;
 }
 
+int gpm_export_same_actions(const gpm_model_t *m, int q, int a, int b)
+{
+    const char *la = a >= 0 && a < m->nseq ? m->seq[a].action : NULL, *lb = b >= 0 && b < m->nseq ? m->seq[b].action : NULL;
+    return (!la && !lb) || (la && strcmp(m->seq[q].action, la) == 0) || (lb && strcmp(m->seq[q].action, lb) == 0);
+}
+
+int gpm_export_slide_ref_of(const gpm_model_t *m, const gpm_slide_t *ep, const int *off, int a, int b,
+                            const gpm_contact_opts_t *co, double ref[2])
+{
+    gpm_slide_t *sel = gpm_malloc((size_t)off[m->nseq] + 1, sizeof *sel);
+    int n = 0;
+    if (!sel) return GPM_ENOMEM;
+    for (int q = 0; q < m->nseq; q++)
+        if (gpm_export_same_actions(m, q, a, b))
+            for (int u = off[q]; u < off[q + 1]; u++) sel[n++] = ep[u];
+    int rc = gpm_contact_slide_ref(sel, n, co, ref);
+    free(sel);
+    return rc;
+}
+
 int gpm_export_slide_ref(const gpm_model_t *m, const gpm_feet_t *f, const double *floor, const gpm_contact_opts_t *co,
                          int a, int b, double ref[2])
 {
-    const char *la = a >= 0 && a < m->nseq ? m->seq[a].action : NULL, *lb = b >= 0 && b < m->nseq ? m->seq[b].action : NULL;
     gpm_slide_t *all = NULL;
-    int nall = 0, rc = 0;
+    int *off = gpm_calloc((size_t)m->nseq + 1, sizeof *off), rc = off ? 0 : GPM_ENOMEM;
     for (int q = 0; q < m->nseq && rc >= 0; q++) {
-        if ((la || lb) && !(la && strcmp(m->seq[q].action, la) == 0) && !(lb && strcmp(m->seq[q].action, lb) == 0))
-            continue;
+        off[q + 1] = off[q];
+        if (!gpm_export_same_actions(m, q, a, b)) continue; /* not decoded: its episodes would go unused */
         gpm_clip_t *c = NULL;
         gpm_slide_t *ep = NULL, *grown;
         int n = 0;
         if ((rc = gpm_export_source_clip(m, q, &c)) >= 0 && (rc = gpm_contact_clip_slides(c, f, floor, co, &ep, &n)) >= 0) {
-            if (!(grown = realloc(all, ((size_t)nall + (size_t)n + 1) * sizeof *all))) rc = GPM_ENOMEM;
+            if (!(grown = realloc(all, ((size_t)off[q] + (size_t)n + 1) * sizeof *all))) rc = GPM_ENOMEM;
             else {
                 all = grown;
-                memcpy(all + nall, ep, (size_t)n * sizeof *ep);
-                nall += n;
+                memcpy(all + off[q], ep, (size_t)n * sizeof *ep);
+                off[q + 1] += n;
             }
         }
         free(ep);
         gpm_clip_destroy(c);
     }
-    if (rc >= 0) rc = gpm_contact_slide_ref(all, nall, co, ref);
+    if (rc >= 0) rc = gpm_export_slide_ref_of(m, all, off, a, b, co, ref);
     free(all);
+    free(off);
     return rc < 0 ? rc : 0;
 }
 

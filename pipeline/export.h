@@ -67,6 +67,15 @@ int gpm_export_feet(const gpm_model_t *m, const char *spec, const gpm_contact_op
 int gpm_export_slide_ref(const gpm_model_t *m, const gpm_feet_t *f, const double *floor, const gpm_contact_opts_t *co,
                          int a, int b, double ref[2]) GPM_RESULT_USED;
 
+/* The same figure from episodes a caller already has (eval, from the sources as written):
+ * sequence q's are ep[off[q] .. off[q + 1]), off holding m->nseq + 1 offsets. 0 or GPM_ENOMEM. */
+int gpm_export_slide_ref_of(const gpm_model_t *m, const gpm_slide_t *ep, const int *off, int a, int b,
+                            const gpm_contact_opts_t *co, double ref[2]) GPM_RESULT_USED;
+
+/* 1 when sequence q of m is of the action of sequence a or of b (both out of range: every
+ * sequence): the sources a clip from a to b is judged against. */
+int gpm_export_same_actions(const gpm_model_t *m, int q, int a, int b);
+
 /* The same with the path's poses decoded from its latent points through f_O (fo: the refitted
  * model's maps, gpm_prior_init(m, GPM_PRIOR_REFIT); NULL = the stored poses, as above). */
 
