@@ -975,6 +975,29 @@ out:
     return rc;
 }
 
+int gpm_bvh_reread(const gpm_clip_t *clip, const gpm_bvh_write_opts_t *opts, const char *name, gpm_clip_t **out)
+{
+    gpm_bvh_write_opts_t def;
+    gpm_bvh_read_opts_t ro;
+    gpm_str_t t = GPM_STR_INIT;
+    double k = 1;
+    *out = NULL;
+    if (!opts) {
+        gpm_bvh_write_opts_init(&def);
+        opts = &def;
+    }
+    if (!clip || !clip->skel) return gpm_error(GPM_EUSAGE, "BVH writer: empty or incomplete clip");
+    int rc = gpm_bvh_write_scale(clip->skel, opts, &k);
+    if (rc >= 0) rc = gpm_bvh_write(clip, opts, &t);
+    gpm_bvh_read_opts_init(&ro);
+    /* the written unit and up axis, rather than the reader's guesses from the figure's size */
+    ro.unit_m = clip->skel->unit_m > 0 && k > 0 ? clip->skel->unit_m / k : 0;
+    ro.up = clip->skel->up;
+    if (rc >= 0) rc = gpm_bvh_parse(name, t.s, t.l, &ro, out);
+    gpm_str_free(&t);
+    return rc;
+}
+
 int gpm_bvh_save(const char *path, const gpm_clip_t *clip, const gpm_bvh_write_opts_t *opts)
 {
     gpm_str_t o = GPM_STR_INIT;

@@ -88,6 +88,12 @@ int gpm_bvh_parse(const char *path, const char *buf, size_t len, const gpm_bvh_r
  * value). On failure out may hold a partial text. */
 int gpm_bvh_write(const gpm_clip_t *clip, const gpm_bvh_write_opts_t *opts, gpm_str_t *out) GPM_RESULT_USED;
 
+/* clip as a viewer reads it: written with opts (NULL: defaults, so an ASF skeleton in metres) and
+ * parsed back (name: in messages and as clip->source) in the written unit and clip's up axis. *out:
+ * new (free with gpm_clip_destroy), NULL on failure. 0 or as gpm_bvh_write / gpm_bvh_parse. */
+int gpm_bvh_reread(const gpm_clip_t *clip, const gpm_bvh_write_opts_t *opts, const char *name,
+                   gpm_clip_t **out) GPM_RESULT_USED;
+
 /* gpm_bvh_write, then gpm_file_save to path (atomic; gzip when path ends in .gz). */
 int gpm_bvh_save(const char *path, const gpm_clip_t *clip, const gpm_bvh_write_opts_t *opts) GPM_RESULT_USED;
 

@@ -395,25 +395,6 @@ static int times_text(const int *times, int n, int base, double ft, double req, 
     return i0 > 0;
 }
 
-/* c as the BVH writer writes it (export's default unit) and the reader gives it back: eval judges
- * clips in that skeleton form. *out: new. */
-static int as_written(const gpm_model_t *m, const gpm_clip_t *c, gpm_clip_t **out)
-{
-    gpm_str_t t = GPM_STR_INIT;
-    gpm_bvh_write_opts_t wo;
-    gpm_bvh_read_opts_t ro;
-    double k = 1;
-    gpm_bvh_write_opts_init(&wo);
-    gpm_bvh_read_opts_init(&ro);
-    int rc = gpm_bvh_write_scale(m->skel, &wo, &k);
-    if (rc >= 0) rc = gpm_bvh_write(c, &wo, &t);
-    ro.unit_m = m->skel->unit_m > 0 && k > 0 ? m->skel->unit_m / k : 0;
-    ro.up = m->skel->up;
-    if (rc >= 0) rc = gpm_bvh_parse("loop", t.s, t.l, &ro, out);
-    gpm_str_free(&t);
-    return rc;
-}
-
 /* usable[p] for every kept path: 1 for a switch; for a loop, 1 when its clip as export writes it
  * (1 s either side, feet cleaned) passes eval's seam, smoothness, foot, floor and floor-slide checks, else
  * FLAWED_BIT | the checks it fails (played only where the script cannot be played without it),
@@ -442,8 +423,9 @@ static int loop_check(const gpm_model_t *m, const gpm_compose_opts_t *o, const i
         if ((rc = gpm_export_cleaned_clip(m, p, lead, lead, feet, floor, &clips[n], &in)) < 0 ||
             (rc = gpm_export_clip_name(m, p, names[n], sizeof names[n])) < 0)
             goto done;
+        /* eval judges clips in the skeleton form a viewer reads (export's default unit) */
         gpm_clip_t *w = NULL;
-        if ((rc = as_written(m, clips[n], &w)) < 0) goto done;
+        if ((rc = gpm_bvh_reread(clips[n], NULL, "loop", &w)) < 0) goto done;
         gpm_clip_destroy(clips[n]);
         clips[n] = w;
         ec[n] = (gpm_eval_clip_t){names[n], clips[n], in.source_seq, in.target_seq, in.lead_in, in.path_frames,

@@ -1030,25 +1030,15 @@ int gpm_eval_report(const gpm_eval_t *e, const gpm_model_t *m, gpm_str_t *out)
 
 /* ---- the clips as written ------------------------------------------------------------------- */
 
-/* A model source as the BVH writer and reader give it back: one skeleton form with the clips. */
+/* A model source as the BVH writer (export's default unit) and reader give it back: one skeleton
+ * form with the clips. */
 static int source_bvh(const gpm_model_t *m, int q, gpm_clip_t **out)
 {
     gpm_clip_t *c = NULL;
-    gpm_str_t t = GPM_STR_INIT;
-    gpm_bvh_read_opts_t ro;
     *out = NULL;
-    double k = 1;
     int rc = gpm_export_source_clip(m, q, &c);
-    gpm_bvh_write_opts_t wo;
-    gpm_bvh_write_opts_init(&wo);
-    if (rc >= 0) rc = gpm_bvh_write_scale(m->skel, &wo, &k); /* export's default unit */
-    if (rc >= 0) rc = gpm_bvh_write(c, NULL, &t);
+    if (rc >= 0) rc = gpm_bvh_reread(c, NULL, m->seq[q].source ? m->seq[q].source : "source", out);
     gpm_clip_destroy(c);
-    gpm_bvh_read_opts_init(&ro);
-    ro.unit_m = m->skel->unit_m > 0 && k > 0 ? m->skel->unit_m / k : 0;
-    ro.up = m->skel->up;
-    if (rc >= 0) rc = gpm_bvh_parse(m->seq[q].source ? m->seq[q].source : "source", t.s, t.l, &ro, out);
-    gpm_str_free(&t);
     return rc;
 }
 

@@ -647,6 +647,26 @@ static void test_asf_style(void **state)
     assert_near(b->skel->joints[4].offset[1], -1.5, 1e-6); /* tibia's l = 0.5 lengthens its bone 1 -> 1.5 */
     gpm_clip_destroy(b);
     assert_true(roundtrip(c, "XZY", NULL) < 1e-5 * 7);
+    /* as a viewer reads it: an ASF skeleton of 0.5 m units comes back in metres by default (the
+     * unit and up axis told to the reader, not guessed), in the unit asked otherwise */
+    c->skel->unit_m = 0.5;
+    c->skel->up = 2;
+    assert_int_equal(gpm_bvh_reread(c, NULL, "asf", &b), 0);
+    assert_near(b->skel->unit_m, 1, 1e-12);
+    assert_int_equal(b->skel->up, 2);
+    assert_near(b->skel->joints[2].offset[1], -2 * 0.5, 1e-9);
+    assert_int_equal(b->nframes, nf);
+    gpm_clip_destroy(b);
+    gpm_bvh_write_opts_t w;
+    gpm_bvh_write_opts_init(&w);
+    w.out_unit_m = 0.01;
+    assert_int_equal(gpm_bvh_reread(c, &w, "asf", &b), 0);
+    assert_near(b->skel->unit_m, 0.01, 1e-15);
+    assert_near(b->skel->joints[2].offset[1], -2 * 50, 1e-6);
+    gpm_clip_destroy(b);
+    w.scale = 0;
+    assert_int_equal(gpm_bvh_reread(c, &w, "asf", &b), GPM_EUSAGE);
+    assert_null(b);
     gpm_clip_destroy(c);
 }
 
