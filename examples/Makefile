@@ -15,6 +15,9 @@ OUT ?= out/pipeline
 # Small settings so the example runs in well under a minute on one core; --loops for compose.
 GPMGM_FLAGS ?= -S 15 --max-per-pair 2 --k-nearest 6 --loops
 GPMGM_FIT_FLAGS ?= --iters 100
+# The example runs the binary this tree just built: a rebuilt gpmgm reruns every stage, so the
+# outputs are never an older binary's beside a newer eval (demo.sh always reruns eval).
+GPMGM_DEPS ?= $(GPMGM)
 
 GPMGM_HAVE_PLOT := $(shell $(GPMGM) help plot >/dev/null 2>&1 && echo yes)
 PLOTS = $(if $(GPMGM_HAVE_PLOT),$(OUT)/latent.svg $(OUT)/strip.svg)
