@@ -26,7 +26,7 @@ build bandai3 --action wave "${B2}_wave-both-hands_normal_001.bvh" --action walk
     --action run "${B2}_run_normal_001.bvh"
 n=0
 args=""
-printf 'set\tscript\tloops\tstart_error_s\tseam_jump\tfoot_ratio\tfloor_mm\tseams_failing\tblender\n' >"$O/table.tsv"
+printf 'set\tscript\tloops\tstart_error_s\tseam_jump\tfoot_ratio\tfloor_mm\tslide_ratio\tseams_failing\tblender\n' >"$O/table.tsv"
 while IFS='|' read -r set script; do
     [ -n "$set" ] || continue
     n=$((n + 1))
@@ -37,12 +37,12 @@ while IFS='|' read -r set script; do
     args="$args $c $O/c$n-pos.tsv"
     loops=$(awk -F'\t' 'NR > 1 { s += $11 } END { print s + 0 }' "$O/c$n.tsv")
     err=$(awk -F'\t' 'NR > 2 { e = $4 - $3; if (e < 0) e = -e; if (e > m) m = e } END { printf "%.2f", m }' "$O/c$n.tsv")
-    # eval's clip rows: columns foot_ratio (9), floor_mm (10), seam (11), verdict (16)
+    # eval's clip rows: columns foot_ratio (9), floor_mm (10), seam (11), verdict (16), slide_ratio (18)
     awk -F'\t' -v set="$set" -v script="$script" -v loops="$loops" -v err="$err" '
-        $1 ~ / seam [0-9]+ \(/ { if ($11 > j) j = $11; if ($9 > f) f = $9; if ($10 > fl) fl = $10
+        $1 ~ / seam [0-9]+ \(/ { if ($11 > j) j = $11; if ($9 > f) f = $9; if ($10 > fl) fl = $10; if ($18 > sl) sl = $18
                                  v = $16; gsub(/FAIL:|lead,?/, "", v); sub(/,$/, "", v)
                                  if (v != "" && v != "ok") { split($1, a, " seam "); bad = bad (bad ? " " : "") "seam " a[2] ": " v } }
-        END { printf "%s\t%s\t%s\t%s\t%.2f\t%.2f\t%.1f\t%s\t", set, script, loops, err, j, f, fl, bad ? bad : "none" }' \
+        END { printf "%s\t%s\t%s\t%s\t%.2f\t%.2f\t%.1f\t%.2f\t%s\t", set, script, loops, err, j, f, fl, sl, bad ? bad : "none" }' \
         "$O/c$n-eval.txt" >>"$O/table.tsv"
     echo "c$n.bvh" >>"$O/table.tsv"
 done <<'EOF'
