@@ -505,12 +505,6 @@ out:
 /* ------------------------------------------------------------------------------------------ */
 /* Up axis and unit detection */
 
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
 /* Median extent per axis of the world positions of the non-root joints over up to DETECT_FRAMES
  * evenly spaced frames (offsets only when there are no frames). */
 static int median_extent(const gpm_clip_t *c, double ext[3])
@@ -558,7 +552,7 @@ static int median_extent(const gpm_clip_t *c, double ext[3])
             }
         }
         for (int a = 0; a < 3; a++) {
-            qsort(e + (size_t)a * ns, (size_t)ns, sizeof *e, cmp_double);
+            qsort(e + (size_t)a * ns, (size_t)ns, sizeof *e, gpm_cmp_double);
             ext[a] = ns % 2 ? e[(size_t)a * ns + ns / 2]
                             : 0.5 * (e[(size_t)a * ns + ns / 2 - 1] + e[(size_t)a * ns + ns / 2]);
         }

@@ -197,12 +197,6 @@ void gpm_eval_pose_rot(const gpm_rotdims_t *R, const double *pose, double M[9])
 
 /* ---- small statistics --------------------------------------------------------------------- */
 
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
 static double percentile(double *v, int n, double p) { return gpm_percentile(v, n, p); }
 
 void gpm_eval_body_velocity(const double A[9], const double B[9], double w[3])
@@ -333,7 +327,7 @@ static void expmap_ranges(const ctx_t *c, int i, double range[3])
         }
     }
     for (int a = 0; a < 3; a++) range[a] = c->N > 0 ? hi[a] - lo[a] : 0;
-    qsort(range, 3, sizeof(double), cmp_double);
+    qsort(range, 3, sizeof(double), gpm_cmp_double);
     double t = range[0];
     range[0] = range[2];
     range[2] = t;

@@ -797,18 +797,6 @@ static int seq_rows(const gpm_model_t *m, int s, gpm_mat_t *out)
     return 0;
 }
 
-typedef struct {
-    double cost;
-    int cand;
-} ccost_t;
-
-static int cmp_ccost(const void *xa, const void *xb)
-{
-    const ccost_t *a = xa, *b = xb;
-    if (a->cost != b->cost) return a->cost < b->cost ? -1 : 1;
-    return (a->cand > b->cand) - (a->cand < b->cand);
-}
-
 /* The baseline: every candidate is a path source sample -> candidate -> target sample, priced by
  * the Kovar point-cloud distance at its two seams (gpm_stage_seam_cost, half-width
  * GPM_SEAM_WINDOW): cost = seam(source seq at frame i+from_offset -> candidate frame 0)
@@ -818,7 +806,7 @@ static int cmp_ccost(const void *xa, const void *xb)
 static int graph_tgpdm(gpm_model_t *m, const gpm_pipeline_opts_t *o, const gpm_mat_t *P, pathvec_t *out)
 {
     int *off = gpm_model_candidate_offsets(m), *nodes = NULL, rc = GPM_ENOMEM;
-    ccost_t *cc = gpm_malloc((size_t)m->ncandidates + 1, sizeof *cc);
+    gpm_keyed_t *cc = gpm_malloc((size_t)m->ncandidates + 1, sizeof *cc);
     gpm_mat_t Ya = GPM_MAT_INIT, Yb = GPM_MAT_INIT;
     int maxlen = 0;
     if (m->Y.rows != m->X.rows || m->Y.cols < 1) {
@@ -855,16 +843,16 @@ static int graph_tgpdm(gpm_model_t *m, const gpm_pipeline_opts_t *o, const gpm_m
                 rc = gpm_error(GPM_ENUM, "graph: candidate %d: seam cost %g", c, c1 + c2);
                 goto done;
             }
-            cc[ncc++] = (ccost_t){c1 + c2, c};
+            cc[ncc++] = (gpm_keyed_t){c1 + c2, c};
         }
-        if (ncc) qsort(cc, (size_t)ncc, sizeof *cc, cmp_ccost);
+        if (ncc) qsort(cc, (size_t)ncc, sizeof *cc, gpm_cmp_keyed);
         for (int k = 0; k < ncc && k < GPM_GRAPH_KEEP_PER_ENDPOINT; k++) {
-            int c = cc[k].cand, src, dst, nn = 0;
+            int c = cc[k].idx, src, dst, nn = 0;
             candidate_ends(m, c, o->S, &src, &dst);
             nodes[nn++] = src;
             for (int t = 0; t < m->candidates[c].length; t++) nodes[nn++] = off[c] + t;
             nodes[nn++] = dst;
-            if ((rc = pathvec_push(out, P, E->a, E->b, cc[k].cost, nodes, nn)) < 0) goto done;
+            if ((rc = pathvec_push(out, P, E->a, E->b, cc[k].key, nodes, nn)) < 0) goto done;
         }
         gpm_mat_destroy(&Ya);
         gpm_mat_destroy(&Yb);

@@ -165,16 +165,10 @@ int gpm_contact_track(const gpm_clip_t *c, const gpm_feet_t *f, double **pts)
     return 0;
 }
 
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
 double gpm_percentile(double *v, int n, double p)
 {
     if (n <= 0) return NAN;
-    qsort(v, (size_t)n, sizeof(double), cmp_double);
+    qsort(v, (size_t)n, sizeof(double), gpm_cmp_double);
     double pos = p / 100.0 * (n - 1);
     int i = (int)floor(pos);
     if (i >= n - 1) return v[n - 1];

@@ -669,18 +669,6 @@ void gpm_gpdm_llr_destroy(gpm_gpdm_llr_t *l)
     memset(l, 0, sizeof *l);
 }
 
-typedef struct {
-    double d2;
-    int j;
-} nbr_t;
-
-static int nbr_cmp(const void *a, const void *b)
-{
-    const nbr_t *x = a, *y = b;
-    if (x->d2 != y->d2) return x->d2 < y->d2 ? -1 : 1;
-    return (x->j > y->j) - (x->j < y->j);
-}
-
 int gpm_gpdm_llr_build(const gpm_mat_t *Y, int k, double reg, int npairs, const int (*pairs)[2], gpm_gpdm_llr_t *out)
 {
     int N = Y->rows, D = Y->cols, rc = 0;
@@ -693,7 +681,7 @@ int gpm_gpdm_llr_build(const gpm_mat_t *Y, int k, double reg, int npairs, const 
             return gpm_error(GPM_EUSAGE, "LLR prior: constraint pair %d (%d, %d) is not two distinct rows in [0, %d)", p + 1,
                              pairs[p][0], pairs[p][1], N);
     int *extra = gpm_calloc((size_t)N, sizeof *extra);
-    nbr_t *nb = gpm_malloc((size_t)N, sizeof *nb);
+    gpm_keyed_t *nb = gpm_malloc((size_t)N, sizeof *nb);
     int *set = gpm_malloc((size_t)N, sizeof *set);
     int *mark = gpm_calloc((size_t)N, sizeof *mark);
     out->off = gpm_calloc((size_t)N + 1, sizeof *out->off);
@@ -732,13 +720,13 @@ int gpm_gpdm_llr_build(const gpm_mat_t *Y, int k, double reg, int npairs, const 
                 double t = GPM_AT(Y, j, d) - GPM_AT(Y, i, d);
                 s += t * t;
             }
-            nb[m].d2 = s;
-            nb[m++].j = j;
+            nb[m].key = s;
+            nb[m++].idx = j;
         }
-        qsort(nb, (size_t)m, sizeof *nb, nbr_cmp);
+        qsort(nb, (size_t)m, sizeof *nb, gpm_cmp_keyed);
         for (int t = 0; t < k; t++) {
-            set[n++] = nb[t].j;
-            mark[nb[t].j] = i + 1;
+            set[n++] = nb[t].idx;
+            mark[nb[t].idx] = i + 1;
         }
         for (int p = 0; p < npairs; p++) {
             int a = pairs[p][0], b = pairs[p][1], o = a == i ? b : b == i ? a : -1;

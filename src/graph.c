@@ -333,18 +333,6 @@ static double end_term(const gpm_mgraph_t *mg, int i, int b)
 }
 
 typedef struct {
-    double d;
-    int j;
-} nbr_t;
-
-static int cmp_nbr(const void *pa, const void *pb)
-{
-    const nbr_t *a = pa, *b = pb;
-    if (a->d != b->d) return a->d < b->d ? -1 : 1;
-    return (a->j > b->j) - (a->j < b->j);
-}
-
-typedef struct {
     int from, to;
 } pair_t;
 
@@ -361,9 +349,9 @@ static int make_segments(gpm_mgraph_t *mg, const int *extra, size_t n_extra)
 {
     int n = mg->n_pts, rc = GPM_ENOMEM;
     pair_t *pr = NULL;
-    nbr_t *nb = NULL;
+    gpm_keyed_t *nb = NULL;
     size_t np = 0, cap = 0;
-    if (n > 1) nb = gpm_malloc((size_t)n, sizeof(nbr_t));
+    if (n > 1) nb = gpm_malloc((size_t)n, sizeof(gpm_keyed_t));
     if (n > 1 && !nb) goto fail;
     for (int i = 0; i < n; i++) {
         int cnt = 0, k = mg->opt.k_nearest;
@@ -372,15 +360,15 @@ static int make_segments(gpm_mgraph_t *mg, const int *extra, size_t n_extra)
             if (mg->group && (mg->group[i] == GPM_MGRAPH_EXTRA_ONLY || mg->group[j] == GPM_MGRAPH_EXTRA_ONLY ||
                               (mg->group[i] >= 0 && mg->group[j] >= 0 && mg->group[i] != mg->group[j])))
                 continue;
-            nbr_t c = {pt_dist(mg, i, j), j};
+            gpm_keyed_t c = {pt_dist(mg, i, j), j};
             if (k == 0) {
-                if (c.d <= mg->opt.radius) nb[cnt++] = c;
+                if (c.key <= mg->opt.radius) nb[cnt++] = c;
                 continue;
             }
             /* insertion into the sorted k best by (distance, index) */
-            if (cnt == k && cmp_nbr(&c, &nb[k - 1]) >= 0) continue;
+            if (cnt == k && gpm_cmp_keyed(&c, &nb[k - 1]) >= 0) continue;
             int at = cnt < k ? cnt++ : k - 1;
-            while (at > 0 && cmp_nbr(&c, &nb[at - 1]) < 0) {
+            while (at > 0 && gpm_cmp_keyed(&c, &nb[at - 1]) < 0) {
                 nb[at] = nb[at - 1];
                 at--;
             }
@@ -396,8 +384,8 @@ static int make_segments(gpm_mgraph_t *mg, const int *extra, size_t n_extra)
             cap = nc;
         }
         for (int c = 0; c < cnt; c++) {
-            pr[np++] = (pair_t){i, nb[c].j};
-            pr[np++] = (pair_t){nb[c].j, i};
+            pr[np++] = (pair_t){i, nb[c].idx};
+            pr[np++] = (pair_t){nb[c].idx, i};
         }
     }
     if (n_extra) {

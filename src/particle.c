@@ -4,29 +4,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
 double gpm_median(double *v, int n)
 {
     if (n <= 0) return NAN;
-    qsort(v, (size_t)n, sizeof *v, cmp_double);
+    qsort(v, (size_t)n, sizeof *v, gpm_cmp_double);
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-typedef struct {
-    double x;
-    int i;
-} keyed_t;
-
-static int cmp_keyed(const void *a, const void *b)
-{
-    const keyed_t *u = a, *v = b;
-    if (u->x != v->x) return u->x < v->x ? -1 : 1;
-    return (u->i > v->i) - (u->i < v->i);
 }
 
 int gpm_nearest_init(gpm_nearest_t *s, const double *X, int n, int q)
@@ -35,7 +17,7 @@ int gpm_nearest_init(gpm_nearest_t *s, const double *X, int n, int q)
     if (n < 1 || q < 1) return gpm_error(GPM_EUSAGE, "nearest: %d points of %d dims", n, q);
     for (size_t i = 0; i < (size_t)n * (size_t)q; i++)
         if (!isfinite(X[i])) return gpm_error(GPM_EUSAGE, "nearest: point %zu is not finite", i / (size_t)q + 1);
-    keyed_t *k = gpm_malloc((size_t)n, sizeof *k);
+    gpm_keyed_t *k = gpm_malloc((size_t)n, sizeof *k);
     s->order = gpm_malloc((size_t)n, sizeof *s->order);
     s->Xs = gpm_malloc((size_t)n * (size_t)q, sizeof *s->Xs);
     if (!k || !s->order || !s->Xs) {
@@ -51,11 +33,11 @@ int gpm_nearest_init(gpm_nearest_t *s, const double *X, int n, int q)
         for (int i = 0; i < n; i++) v += (X[(size_t)i * (size_t)q + (size_t)c] - m) * (X[(size_t)i * (size_t)q + (size_t)c] - m);
         if (v > wide) wide = v, s->axis = c;
     }
-    for (int i = 0; i < n; i++) k[i] = (keyed_t){X[(size_t)i * (size_t)q + (size_t)s->axis], i};
-    qsort(k, (size_t)n, sizeof *k, cmp_keyed);
+    for (int i = 0; i < n; i++) k[i] = (gpm_keyed_t){X[(size_t)i * (size_t)q + (size_t)s->axis], i};
+    qsort(k, (size_t)n, sizeof *k, gpm_cmp_keyed);
     for (int j = 0; j < n; j++) {
-        s->order[j] = k[j].i;
-        memcpy(s->Xs + (size_t)j * (size_t)q, X + (size_t)k[j].i * (size_t)q, (size_t)q * sizeof *X);
+        s->order[j] = k[j].idx;
+        memcpy(s->Xs + (size_t)j * (size_t)q, X + (size_t)k[j].idx * (size_t)q, (size_t)q * sizeof *X);
     }
     free(k);
     s->n = n;

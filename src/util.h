@@ -40,4 +40,13 @@ double gpm_cpu_seconds(void);
 /* Peak resident set size in bytes (0 when unknown). */
 size_t gpm_peak_rss(void);
 
+/* qsort comparators. A value and the index it belongs to sort by value, ties by index, so that a
+ * sort of them comes out the same from every C library's qsort (which is not stable). */
+typedef struct {
+    double key;
+    int idx;
+} gpm_keyed_t;
+int gpm_cmp_keyed(const void *a, const void *b);
+int gpm_cmp_double(const void *a, const void *b);
+
 #endif

@@ -46,12 +46,6 @@ static const char *unit_name(double u)
     return u > 0 ? "custom" : "unknown";
 }
 
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
 /* The figure's height as captured: the median over (up to 256 evenly spaced) frames of the
  * joints' extent along the up axis, roots left out (a static root at the origin would count).
  * The rest pose can mislead: some exporters lay the rest skeleton along X. */
@@ -73,7 +67,7 @@ static double frame_height(const gpm_clip_t *c)
         }
         ext[k] = hi > lo ? hi - lo : 0;
     }
-    qsort(ext, (size_t)n, sizeof *ext, cmp_double);
+    qsort(ext, (size_t)n, sizeof *ext, gpm_cmp_double);
     h = ext[n / 2];
 done:
     free(pos);
