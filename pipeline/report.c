@@ -409,16 +409,18 @@ static const char *fig(char *buf, size_t n, double v, int d)
 /* One clip's figures from gpm_eval_clips, as text. */
 static int clip_figures(const gpm_eval_clipres_t *R, const char *label, gpm_str_t *out)
 {
-    char v[128], f[11][32];
+    char v[128], f[13][32];
     gpm_eval_verdict(R->fails, v, sizeof v);
     return gpm_str_printf(out,
                           "%s%s: %s. Seam jump %s of the sources' p99 step; joint velocity / acceleration at the "
                           "seams %s / %s, inside %s / %s of the sources' p99; foot speed in contact p95 %s m/s (%s of "
-                          "the sources'); floor %s mm below; lead-in %s s, transition %s s, lead-out %s s%s",
+                          "the sources'); floor %s mm below; floor slide %s m (%s of the sources'); lead-in %s s, "
+                          "transition %s s, lead-out %s s%s",
                           out->l ? "\n" : "", label, v, fig(f[0], 32, R->seam_jump, 2), fig(f[1], 32, R->seam_vel, 2),
                           fig(f[2], 32, R->seam_acc, 2), fig(f[3], 32, R->inner_vel, 2), fig(f[4], 32, R->inner_acc, 2),
                           fig(f[5], 32, R->foot_p95, 3), fig(f[6], 32, R->foot_ratio, 2), fig(f[7], 32, R->floor_mm, 1),
-                          fig(f[8], 32, R->lead_in_s, 2), fig(f[9], 32, R->trans_s, 2), fig(f[10], 32, R->lead_out_s, 2),
+                          fig(f[11], 32, R->slide_m, 3), fig(f[12], 32, R->slide_ratio, 2), fig(f[8], 32, R->lead_in_s, 2),
+                          fig(f[9], 32, R->trans_s, 2), fig(f[10], 32, R->lead_out_s, 2),
                           /* a composed clip's loop (compose.h's windows) */
                           !(R->known & GPM_EVAL_FAIL_LEAD) && isfinite(R->lead_in_s)
                               ? " (a loop: its action on both sides, no lead check)" : "");

@@ -17,6 +17,8 @@ np=$(grep -c '<div class="preview"' "$A/r.html")
 nclips=$(($(wc -l <"$P/clips/index.tsv") - 1))
 [ "$np" = "$nclips" ] && ok || bad "report shows $np previews for $nclips clips"
 grep -q '<svg' "$A/r.html" && ok || bad "report has no latent plot"
+# each clip's eval figures, the floor slide among them
+grep -q 'floor slide [0-9.]* m ([0-9.]* of the sources' "$A/r.html" && ok || bad "report shows no floor-slide figure"
 if grep -Eq '(src|href)="?(https?:|//)|<link|@import' "$A/r.html"; then bad "report fetches something"; else ok; fi
 expect 0 "" "$G" report "$P/model.xml" -d "$P/clips" -o "$A/r2.html"
 cmp -s "$A/r.html" "$A/r2.html" && ok || bad "report is not byte-identical across runs"
