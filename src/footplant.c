@@ -409,28 +409,19 @@ static int slide_clearance(const double *pts, const unsigned char *contact, cons
 int gpm_footplant_fix(gpm_clip_t *c, const gpm_feet_t *f, const double *floor, const gpm_contact_opts_t *co,
                       const gpm_footplant_opts_t *o, gpm_footplant_stats_t *st)
 {
-    double *pts = NULL, *clear = NULL, *first = NULL;
-    unsigned char *contact = NULL, *hold = NULL, *held = NULL;
-    gpm_footplant_stats_t one, *acc = st;
-    int rc = 0;
-    size_t nc = (size_t)c->nframes * (size_t)f->npoints;
-    size_t nh = (size_t)c->nframes * (size_t)f->nfeet;
-    if (!(contact = gpm_malloc(nc + 1, 1)) || !(clear = gpm_malloc(nc + 1, sizeof *clear)) ||
-        !(hold = gpm_malloc(nh + 1, 1)) || !(held = gpm_calloc(nh + 1, 1))) {
-        free(contact);
-        free(clear);
-        free(hold);
-        return GPM_ENOMEM;
-    }
-    if (acc) memset(acc, 0, sizeof *acc);
-    if (!(o->slide_factor > 0) || !(o->slide_ref[0] >= 0) || !(o->slide_ref[1] >= 0)) {
-        free(contact);
-        free(clear);
-        free(hold);
-        free(held);
+    if (!(o->slide_factor > 0) || !(o->slide_ref[0] >= 0) || !(o->slide_ref[1] >= 0))
         return gpm_error(GPM_EUSAGE, "foot cleanup: slide factor %g, slide figures %g, %g", o->slide_factor,
                          o->slide_ref[0], o->slide_ref[1]);
-    }
+    double *pts = NULL, *first = NULL;
+    gpm_footplant_stats_t one, *acc = st;
+    int rc = GPM_ENOMEM;
+    size_t nc = (size_t)c->nframes * (size_t)f->npoints;
+    size_t nh = (size_t)c->nframes * (size_t)f->nfeet;
+    unsigned char *contact = gpm_malloc(nc + 1, 1), *hold = gpm_malloc(nh + 1, 1), *held = gpm_calloc(nh + 1, 1);
+    double *clear = gpm_malloc(nc + 1, sizeof *clear);
+    if (!contact || !clear || !hold || !held) goto done;
+    rc = 0;
+    if (acc) memset(acc, 0, sizeof *acc);
     /* Moving a foot can bring it down, slowly, in frames where it was not in contact before (a
      * hold eases out into a lowered swing): detect again on the result, as eval will, and hold
      * those too, until the contacts no longer change (a few passes). */
@@ -476,6 +467,7 @@ int gpm_footplant_fix(gpm_clip_t *c, const gpm_feet_t *f, const double *floor, c
             }
         rc = 0;
     }
+done:
     free(hold);
     free(held);
     free(first);
