@@ -51,10 +51,7 @@ static int support_rows(const gpm_model_t *m, const gpm_pipeline_opts_t *o, cons
             rc = GPM_ENOMEM;
             goto done;
         }
-        if ((rc = gpm_contact_track(c, &f, &pts)) < 0) goto done;
-        if ((rc = gpm_contact_detect(pts, nf, f.npoints, c->frame_time, gpm_contact_unit(c->skel), c->skel->up,
-                                     floor, &co, con)) < 0)
-            goto done;
+        if ((rc = gpm_contact_clip_detect(c, &f, floor, &co, &pts, con)) < 0) goto done;
         for (int t = 0; t < nf; t++) {
             const int r = m->seq[s].start + t;
             for (int p = 0; p < f.npoints; p++) down[r] |= con[(size_t)t * (size_t)f.npoints + (size_t)p];

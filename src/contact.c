@@ -286,6 +286,20 @@ int gpm_contact_slides(const double *pts, const double *speed, const unsigned ch
     return count;
 }
 
+int gpm_contact_clip_detect(const gpm_clip_t *c, const gpm_feet_t *f, const double *floor, const gpm_contact_opts_t *o,
+                            double **pts, unsigned char *contact)
+{
+    int rc = gpm_contact_track(c, f, pts);
+    if (rc >= 0)
+        rc = gpm_contact_detect(*pts, c->nframes, f->npoints, c->frame_time, gpm_contact_unit(c->skel), c->skel->up,
+                                floor, o, contact);
+    if (rc < 0) {
+        free(*pts);
+        *pts = NULL;
+    }
+    return rc < 0 ? rc : 0;
+}
+
 int gpm_contact_clip_slides(const gpm_clip_t *c, const gpm_feet_t *f, const double *floor, const gpm_contact_opts_t *o,
                             gpm_slide_t **ep, int *n)
 {
@@ -295,8 +309,7 @@ int gpm_contact_clip_slides(const gpm_clip_t *c, const gpm_feet_t *f, const doub
     const double unit = gpm_contact_unit(c->skel);
     *ep = gpm_malloc((size_t)max, sizeof **ep);
     *n = 0;
-    rc = speed && con && *ep ? gpm_contact_track(c, f, &pts) : GPM_ENOMEM;
-    if (rc >= 0) rc = gpm_contact_detect(pts, nf, np, c->frame_time, unit, c->skel->up, floor, o, con);
+    rc = speed && con && *ep ? gpm_contact_clip_detect(c, f, floor, o, &pts, con) : GPM_ENOMEM;
     if (rc >= 0) {
         gpm_contact_speed(pts, nf, np, c->frame_time, unit, speed);
         *n = gpm_contact_slides(pts, speed, con, nf, np, c->frame_time, unit, c->skel->up, floor, o, *ep, max);

@@ -102,6 +102,11 @@ typedef struct {
 int gpm_contact_slides(const double *pts, const double *speed, const unsigned char *contact, int nframes, int npoints,
                        double frame_time, double unit_m, int up, const double *floor, const gpm_contact_opts_t *o,
                        gpm_slide_t *ep, int max);
+/* Track and contacts of clip c in one: *pts as gpm_contact_track (free with free()), contact
+ * (nframes x npoints, the caller's) as gpm_contact_detect with o and floor. 0 or a negative
+ * status (*pts NULL). */
+int gpm_contact_clip_detect(const gpm_clip_t *c, const gpm_feet_t *f, const double *floor, const gpm_contact_opts_t *o,
+                            double **pts, unsigned char *contact) GPM_RESULT_USED;
 /* Track, contacts (o, floor), speeds and floor slides of clip c in one: *ep (free with free())
  * of *n episodes. 0 or a negative status (*ep NULL). */
 int gpm_contact_clip_slides(const gpm_clip_t *c, const gpm_feet_t *f, const double *floor, const gpm_contact_opts_t *o,
